@@ -1,0 +1,1 @@
+//! Export of the controller FMU (work in progress).

@@ -1,0 +1,1 @@
+//! EHRA controllers (work in progress).

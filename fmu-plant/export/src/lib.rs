@@ -1,0 +1,1 @@
+//! Export of the plant FMU (work in progress).

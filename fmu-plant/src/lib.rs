@@ -1,0 +1,1 @@
+//! EHRA plant model (work in progress).

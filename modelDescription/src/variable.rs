@@ -1,0 +1,424 @@
+//! The variable model of an FMI 2.0 FMU, declared once per FMU as a `static` table.
+//!
+//! Each model crate writes its table with the `const` builders below, e.g.
+//! ```
+//! use model_description::*;
+//! const THETA: ScalarVariable = ScalarVariable::real("theta", 5)
+//!     .output()
+//!     .unit("rad")
+//!     .describe("True shaft angle")
+//!     .depends_on(&[]);
+//! assert_eq!(THETA.causality, Causality::Output);
+//! ```
+
+/// FMI 2.0 causality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+/// FMI 2.0 variability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// FMI 2.0 `initial` attribute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// The type of a scalar variable with its type-specific attributes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum VarType {
+    Real {
+        start: Option<f64>,
+        /// Unit name; must be one of [`crate::units::KNOWN_UNITS`].
+        unit: Option<&'static str>,
+        display_unit: Option<&'static str>,
+        min: Option<f64>,
+        max: Option<f64>,
+        /// Name of a `<SimpleType>` in the model's type definitions.
+        declared_type: Option<&'static str>,
+    },
+    Integer {
+        start: Option<i32>,
+        min: Option<i32>,
+        max: Option<i32>,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+    String {
+        start: Option<&'static str>,
+    },
+    /// An enumeration; `declared_type` names an [`EnumerationType`] of the model.
+    Enumeration {
+        declared_type: &'static str,
+        start: Option<i32>,
+    },
+}
+
+/// The base type as the C API sees it (Enumeration travels as Integer).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+/// Output dependencies in `<ModelStructure>`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dependencies {
+    /// Attribute omitted: the output may depend on every input and state (the FMI default).
+    Unknown,
+    /// Depends on exactly these variables (value references), possibly none (`dependencies=""`).
+    On(&'static [u32]),
+}
+
+/// One `<ScalarVariable>`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScalarVariable {
+    pub name: &'static str,
+    pub value_reference: u32,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// `None`: the attribute is omitted (the standard's default for the combination).
+    pub initial: Option<Initial>,
+    pub var_type: VarType,
+    /// Only meaningful for outputs (and initial unknowns).
+    pub dependencies: Dependencies,
+}
+
+impl ScalarVariable {
+    const fn new(name: &'static str, value_reference: u32, var_type: VarType) -> Self {
+        Self {
+            name,
+            value_reference,
+            description: "",
+            causality: Causality::Local,
+            variability: Variability::Continuous,
+            initial: None,
+            var_type,
+            dependencies: Dependencies::Unknown,
+        }
+    }
+
+    /// A Real variable (local, continuous until told otherwise).
+    pub const fn real(name: &'static str, value_reference: u32) -> Self {
+        Self::new(
+            name,
+            value_reference,
+            VarType::Real {
+                start: None,
+                unit: None,
+                display_unit: None,
+                min: None,
+                max: None,
+                declared_type: None,
+            },
+        )
+    }
+    pub const fn integer(name: &'static str, value_reference: u32) -> Self {
+        Self::new(
+            name,
+            value_reference,
+            VarType::Integer {
+                start: None,
+                min: None,
+                max: None,
+            },
+        )
+        .variability(Variability::Discrete)
+    }
+    pub const fn boolean(name: &'static str, value_reference: u32) -> Self {
+        Self::new(name, value_reference, VarType::Boolean { start: None }).variability(Variability::Discrete)
+    }
+    pub const fn string(name: &'static str, value_reference: u32) -> Self {
+        Self::new(name, value_reference, VarType::String { start: None }).variability(Variability::Discrete)
+    }
+    pub const fn enumeration(name: &'static str, value_reference: u32, declared_type: &'static str) -> Self {
+        Self::new(
+            name,
+            value_reference,
+            VarType::Enumeration {
+                declared_type,
+                start: None,
+            },
+        )
+        .variability(Variability::Discrete)
+    }
+
+    pub const fn describe(mut self, description: &'static str) -> Self {
+        self.description = description;
+        self
+    }
+    pub const fn causality(mut self, causality: Causality) -> Self {
+        self.causality = causality;
+        self
+    }
+    pub const fn variability(mut self, variability: Variability) -> Self {
+        self.variability = variability;
+        self
+    }
+    pub const fn initial(mut self, initial: Initial) -> Self {
+        self.initial = Some(initial);
+        self
+    }
+
+    /// A fixed parameter (`causality="parameter" variability="fixed" initial="exact"`).
+    pub const fn parameter(self) -> Self {
+        self.causality(Causality::Parameter)
+            .variability(Variability::Fixed)
+            .initial(Initial::Exact)
+    }
+    /// A tunable parameter: may be changed between steps.
+    pub const fn tunable_parameter(self) -> Self {
+        self.causality(Causality::Parameter)
+            .variability(Variability::Tunable)
+            .initial(Initial::Exact)
+    }
+    /// A continuous input (Real) or discrete input (others). Inputs need a start value.
+    pub const fn input(self) -> Self {
+        self.causality(Causality::Input)
+    }
+    /// An output; `initial` is left to the standard's default (`calculated`).
+    pub const fn output(self) -> Self {
+        self.causality(Causality::Output)
+    }
+    pub const fn depends_on(mut self, vrs: &'static [u32]) -> Self {
+        self.dependencies = Dependencies::On(vrs);
+        self
+    }
+
+    /// Sets the start value of a Real variable. Panics (at compile time in a `const`) on other types.
+    pub const fn start(mut self, value: f64) -> Self {
+        match &mut self.var_type {
+            VarType::Real { start, .. } => *start = Some(value),
+            _ => panic!("start(f64) on a non-Real variable"),
+        }
+        self
+    }
+    /// Start value of an Integer or Enumeration variable.
+    pub const fn start_int(mut self, value: i32) -> Self {
+        match &mut self.var_type {
+            VarType::Integer { start, .. } | VarType::Enumeration { start, .. } => *start = Some(value),
+            _ => panic!("start_int on a non-Integer variable"),
+        }
+        self
+    }
+    pub const fn start_bool(mut self, value: bool) -> Self {
+        match &mut self.var_type {
+            VarType::Boolean { start } => *start = Some(value),
+            _ => panic!("start_bool on a non-Boolean variable"),
+        }
+        self
+    }
+    pub const fn start_str(mut self, value: &'static str) -> Self {
+        match &mut self.var_type {
+            VarType::String { start } => *start = Some(value),
+            _ => panic!("start_str on a non-String variable"),
+        }
+        self
+    }
+    pub const fn unit(mut self, value: &'static str) -> Self {
+        match &mut self.var_type {
+            VarType::Real { unit, .. } => *unit = Some(value),
+            _ => panic!("unit on a non-Real variable"),
+        }
+        self
+    }
+    pub const fn display_unit(mut self, value: &'static str) -> Self {
+        match &mut self.var_type {
+            VarType::Real { display_unit, .. } => *display_unit = Some(value),
+            _ => panic!("display_unit on a non-Real variable"),
+        }
+        self
+    }
+    pub const fn declared_type(mut self, value: &'static str) -> Self {
+        match &mut self.var_type {
+            VarType::Real { declared_type, .. } => *declared_type = Some(value),
+            _ => panic!("declared_type on a non-Real variable"),
+        }
+        self
+    }
+    /// Bounds of a Real variable.
+    pub const fn min(mut self, value: f64) -> Self {
+        match &mut self.var_type {
+            VarType::Real { min, .. } => *min = Some(value),
+            _ => panic!("min(f64) on a non-Real variable"),
+        }
+        self
+    }
+    pub const fn max(mut self, value: f64) -> Self {
+        match &mut self.var_type {
+            VarType::Real { max, .. } => *max = Some(value),
+            _ => panic!("max(f64) on a non-Real variable"),
+        }
+        self
+    }
+    /// Bounds of an Integer variable.
+    pub const fn range_int(mut self, lo: i32, hi: i32) -> Self {
+        match &mut self.var_type {
+            VarType::Integer { min, max, .. } => {
+                *min = Some(lo);
+                *max = Some(hi);
+            }
+            _ => panic!("range_int on a non-Integer variable"),
+        }
+        self
+    }
+
+    /// The base type of the C API.
+    pub const fn base_type(&self) -> BaseType {
+        match self.var_type {
+            VarType::Real { .. } => BaseType::Real,
+            VarType::Integer { .. } | VarType::Enumeration { .. } => BaseType::Integer,
+            VarType::Boolean { .. } => BaseType::Boolean,
+            VarType::String { .. } => BaseType::String,
+        }
+    }
+
+    /// Real start value, if any.
+    pub const fn real_start(&self) -> Option<f64> {
+        match self.var_type {
+            VarType::Real { start, .. } => start,
+            _ => None,
+        }
+    }
+}
+
+/// A `<SimpleType>` with an `<Enumeration>`: items are (name, value, description).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnumerationType {
+    pub name: &'static str,
+    pub items: &'static [(&'static str, i32, &'static str)],
+}
+
+/// A `<SimpleType>` with a `<Real>` restriction (quantity and unit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealType {
+    pub name: &'static str,
+    pub quantity: &'static str,
+    pub unit: &'static str,
+    pub display_unit: Option<&'static str>,
+}
+
+/// A log category the FMU understands (`<LogCategories>`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LogCategory {
+    pub name: &'static str,
+    pub description: &'static str,
+}
+
+/// The standard log categories our shim knows, declared once.
+pub const STANDARD_LOG_CATEGORIES: &[LogCategory] = &[
+    LogCategory {
+        name: "logEvents",
+        description: "Log events: initialisation, terminate, reset",
+    },
+    LogCategory {
+        name: "logStatusWarning",
+        description: "Log messages with status fmi2Warning",
+    },
+    LogCategory {
+        name: "logStatusDiscard",
+        description: "Log messages with status fmi2Discard",
+    },
+    LogCategory {
+        name: "logStatusError",
+        description: "Log messages with status fmi2Error",
+    },
+    LogCategory {
+        name: "logStatusFatal",
+        description: "Log messages with status fmi2Fatal",
+    },
+    LogCategory {
+        name: "logAll",
+        description: "Log everything, including every API call",
+    },
+];
+
+/// `<DefaultExperiment>`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub tolerance: Option<f64>,
+    pub step_size: f64,
+}
+
+/// Co-Simulation capability flags (`<CoSimulation>` attributes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CoSimulationCapabilities {
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub needs_execution_tool: bool,
+    pub can_not_use_memory_management_functions: bool,
+}
+
+impl CoSimulationCapabilities {
+    /// What our shim provides for every model.
+    pub const OURS: Self = Self {
+        can_handle_variable_communication_step_size: true,
+        can_interpolate_inputs: false,
+        max_output_derivative_order: 0,
+        can_get_and_set_fmu_state: true,
+        can_serialize_fmu_state: true,
+        provides_directional_derivative: false,
+        can_be_instantiated_only_once_per_process: false,
+        needs_execution_tool: false,
+        can_not_use_memory_management_functions: true,
+    };
+}
+
+/// Everything needed to render `modelDescription.xml` and to serve the C API of one FMU.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelInfo {
+    pub model_name: &'static str,
+    /// Also the shared library's file name (`binaries/linux64/<model_identifier>.so`).
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub author: &'static str,
+    pub version: &'static str,
+    pub generation_tool: &'static str,
+    pub variables: &'static [ScalarVariable],
+    pub enumeration_types: &'static [EnumerationType],
+    pub real_types: &'static [RealType],
+    pub log_categories: &'static [LogCategory],
+    pub default_experiment: DefaultExperiment,
+    pub capabilities: CoSimulationCapabilities,
+}
+
+impl ModelInfo {
+    /// The variable with this value reference and base type, if any.
+    /// (Value references are unique per base type in FMI 2.0; our tables make them globally unique.)
+    pub fn variable(&self, vr: u32, base: BaseType) -> Option<&'static ScalarVariable> {
+        self.variables
+            .iter()
+            .find(|v| v.value_reference == vr && v.base_type() == base)
+    }
+    /// The variable with this name.
+    pub fn by_name(&self, name: &str) -> Option<&'static ScalarVariable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+}
