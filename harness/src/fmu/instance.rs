@@ -1,0 +1,447 @@
+//! A loaded FMU ([`Fmu`]: unpacked archive + resolved library, shared by all its instances) and a
+//! safe co-simulation [`Instance`] of it. Every C call goes through [`Instance::check`], the one
+//! place where statuses are judged, and the instance is terminated and freed on drop.
+
+use std::ffi::{CStr, CString, c_void};
+use std::fmt;
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::{Result, anyhow, bail};
+use fmi2_sys::*;
+
+use super::archive::UnpackedFmu;
+use super::library::Fmi2Library;
+use super::logger::LoggerEnv;
+use super::model_description::{Causality, ModelDescription, Value, VarType, Variability};
+
+/// An FMU unpacked once and loaded once; instantiate it as many times as needed (also from several
+/// threads: each instance is used by one thread at a time).
+pub struct Fmu {
+    // Field order matters: the library must be unloaded before its directory is removed.
+    lib: Fmi2Library,
+    unpacked: UnpackedFmu,
+}
+
+impl Fmu {
+    pub fn load(path: &Path) -> Result<Arc<Self>> {
+        if !path.exists() {
+            bail!("FMU file {} does not exist", path.display());
+        }
+        let unpacked = UnpackedFmu::open(path)?;
+        let lib = Fmi2Library::load(&unpacked.library_path())?;
+        Ok(Arc::new(Self { lib, unpacked }))
+    }
+
+    pub fn model_description(&self) -> &ModelDescription {
+        &self.unpacked.model_description
+    }
+
+    pub fn source(&self) -> &Path {
+        &self.unpacked.source
+    }
+
+    pub fn library(&self) -> &Fmi2Library {
+        &self.lib
+    }
+}
+
+/// A failed FMI call: which function, which instance, when, and what the FMU said last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FmiCallError {
+    pub function: &'static str,
+    pub instance: String,
+    pub time: f64,
+    pub status: fmi2Status,
+    pub last_message: Option<String>,
+}
+
+impl fmt::Display for FmiCallError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} on instance \"{}\" at t = {} s returned {}",
+            self.function,
+            self.instance,
+            self.time,
+            status_name(self.status)
+        )?;
+        match &self.last_message {
+            Some(m) => write!(f, "; the FMU's last message: {m}"),
+            None => write!(f, " (the FMU logged no message)"),
+        }
+    }
+}
+
+impl std::error::Error for FmiCallError {}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum State {
+    Instantiated,
+    Initializing,
+    Stepping,
+    Terminated,
+    /// After fmi2Error: only fmi2FreeInstance is still allowed.
+    Failed,
+    /// After fmi2Fatal: nothing may be called any more, not even fmi2FreeInstance.
+    Fatal,
+}
+
+unsafe extern "C" {
+    fn calloc(nobj: usize, size: usize) -> *mut c_void;
+    fn free(obj: *mut c_void);
+}
+
+unsafe extern "C" fn fmu_calloc(nobj: usize, size: usize) -> *mut c_void {
+    // SAFETY: plain C calloc; the FMU owns the block and returns it through fmu_free.
+    unsafe { calloc(nobj, size) }
+}
+
+unsafe extern "C" fn fmu_free(obj: *mut c_void) {
+    // SAFETY: `obj` was allocated by fmu_calloc (or is null, which free accepts).
+    unsafe { free(obj) }
+}
+
+pub struct Instance {
+    fmu: Arc<Fmu>,
+    name: String,
+    component: fmi2Component,
+    state: State,
+    time: f64,
+    // Both must outlive `component` (the FMU keeps pointers to them): dropped after Drop::drop.
+    _callbacks: Box<fmi2CallbackFunctions>,
+    env: Box<LoggerEnv>,
+}
+
+// SAFETY: an FMI 2.0 instance may be moved between threads as long as it is used by one thread at
+// a time (`&mut self` on every call ensures that). The logger environment is Sync (a Mutex).
+unsafe impl Send for Instance {}
+
+impl Instance {
+    /// `fmi2Instantiate` in Co-Simulation mode, with the model description's GUID.
+    pub fn new(fmu: Arc<Fmu>, name: &str, logging_on: bool) -> Result<Self> {
+        let md = fmu.model_description();
+        let env = LoggerEnv::new(name);
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: LoggerEnv::callback(),
+            allocate_memory: Some(fmu_calloc),
+            free_memory: Some(fmu_free),
+            step_finished: None,
+            component_environment: &*env as *const LoggerEnv as *mut c_void,
+        });
+        let c_name = CString::new(name).map_err(|_| anyhow!("instance name {name:?} contains a NUL byte"))?;
+        let c_guid = CString::new(md.guid.as_str()).map_err(|_| anyhow!("GUID contains a NUL byte"))?;
+        let c_res =
+            CString::new(fmu.unpacked.resource_uri()).map_err(|_| anyhow!("resource path contains a NUL"))?;
+        // SAFETY: all strings are NUL-terminated and live across the call; `callbacks` and `env` are
+        // boxed (stable addresses) and kept in the Instance until after fmi2FreeInstance.
+        let component = unsafe {
+            (fmu.lib.instantiate)(
+                c_name.as_ptr(),
+                fmi2CoSimulation,
+                c_guid.as_ptr(),
+                c_res.as_ptr(),
+                &*callbacks,
+                fmi2False,
+                if logging_on { fmi2True } else { fmi2False },
+            )
+        };
+        if component.is_null() {
+            let said = env
+                .last_message()
+                .map(|m| format!("; the FMU's last message: {m}"))
+                .unwrap_or_default();
+            bail!(
+                "fmi2Instantiate of \"{name}\" from {} failed (returned NULL; GUID {}){said}",
+                fmu.source().display(),
+                md.guid
+            );
+        }
+        Ok(Self {
+            fmu,
+            name: name.to_string(),
+            component,
+            state: State::Instantiated,
+            time: 0.0,
+            _callbacks: callbacks,
+            env,
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn model_description(&self) -> &ModelDescription {
+        self.fmu.model_description()
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The one point where every FMI status is judged: OK passes, Warning is logged, anything else
+    /// becomes an [`FmiCallError`] naming the function, the instance, the time and the FMU's last
+    /// log message.
+    #[inline]
+    fn check(&mut self, function: &'static str, status: fmi2Status) -> Result<(), FmiCallError> {
+        match status {
+            fmi2_sys::fmi2OK => Ok(()),
+            fmi2_sys::fmi2Warning => {
+                log::warn!(
+                    "{function} on \"{}\" at t = {} s returned fmi2Warning{}",
+                    self.name,
+                    self.time,
+                    self.env
+                        .last_message()
+                        .map(|m| format!(": {m}"))
+                        .unwrap_or_default()
+                );
+                Ok(())
+            }
+            _ => {
+                self.state = if status == fmi2Fatal {
+                    State::Fatal
+                } else {
+                    State::Failed
+                };
+                Err(FmiCallError {
+                    function,
+                    instance: self.name.clone(),
+                    time: self.time,
+                    status,
+                    last_message: self.env.last_message(),
+                })
+            }
+        }
+    }
+
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Result<()> {
+        self.time = start;
+        // SAFETY: `component` is a live instance of this library (freed only in Drop).
+        let s = unsafe {
+            (self.fmu.lib.setup_experiment)(
+                self.component,
+                tolerance.is_some() as fmi2Boolean,
+                tolerance.unwrap_or(0.0),
+                start,
+                stop.is_some() as fmi2Boolean,
+                stop.unwrap_or(0.0),
+            )
+        };
+        Ok(self.check("fmi2SetupExperiment", s)?)
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Result<()> {
+        // SAFETY: live instance.
+        let s = unsafe { (self.fmu.lib.enter_initialization_mode)(self.component) };
+        self.check("fmi2EnterInitializationMode", s)?;
+        self.state = State::Initializing;
+        Ok(())
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Result<()> {
+        // SAFETY: live instance.
+        let s = unsafe { (self.fmu.lib.exit_initialization_mode)(self.component) };
+        self.check("fmi2ExitInitializationMode", s)?;
+        self.state = State::Stepping;
+        Ok(())
+    }
+
+    /// `fmi2DoStep(t, h)`; on success the instance's time becomes t + h.
+    #[inline]
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmiCallError> {
+        self.time = t;
+        // SAFETY: live instance.
+        let s = unsafe { (self.fmu.lib.do_step)(self.component, t, h, fmi2True) };
+        self.check("fmi2DoStep", s)?;
+        self.time = t + h;
+        Ok(())
+    }
+
+    pub fn terminate(&mut self) -> Result<()> {
+        // SAFETY: live instance.
+        let s = unsafe { (self.fmu.lib.terminate)(self.component) };
+        self.check("fmi2Terminate", s)?;
+        self.state = State::Terminated;
+        Ok(())
+    }
+
+    #[inline]
+    pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiCallError> {
+        debug_assert_eq!(vrs.len(), values.len());
+        // SAFETY: both slices have vrs.len() elements; the FMU only reads them during the call.
+        let s = unsafe { (self.fmu.lib.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        self.check("fmi2SetReal", s)
+    }
+
+    #[inline]
+    pub fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiCallError> {
+        debug_assert_eq!(vrs.len(), out.len());
+        // SAFETY: `out` has room for vrs.len() values, which is what the FMU writes.
+        let s = unsafe { (self.fmu.lib.get_real)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        self.check("fmi2GetReal", s)
+    }
+
+    pub fn set_integers(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiCallError> {
+        // SAFETY: as set_reals.
+        let s =
+            unsafe { (self.fmu.lib.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        self.check("fmi2SetInteger", s)
+    }
+
+    pub fn get_integers(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiCallError> {
+        // SAFETY: as get_reals.
+        let s =
+            unsafe { (self.fmu.lib.get_integer)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        self.check("fmi2GetInteger", s)
+    }
+
+    pub fn set_booleans(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmiCallError> {
+        let v: Vec<fmi2Boolean> = values.iter().map(|&b| b as fmi2Boolean).collect();
+        // SAFETY: as set_reals.
+        let s = unsafe { (self.fmu.lib.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), v.as_ptr()) };
+        self.check("fmi2SetBoolean", s)
+    }
+
+    pub fn get_booleans(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmiCallError> {
+        let mut v = vec![0 as fmi2Boolean; vrs.len()];
+        // SAFETY: as get_reals.
+        let s =
+            unsafe { (self.fmu.lib.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
+        self.check("fmi2GetBoolean", s)?;
+        for (o, b) in out.iter_mut().zip(v) {
+            *o = b != fmi2False;
+        }
+        Ok(())
+    }
+
+    pub fn set_string(&mut self, vr: u32, value: &str) -> Result<()> {
+        let c = CString::new(value).map_err(|_| anyhow!("string value {value:?} contains a NUL byte"))?;
+        let p = c.as_ptr();
+        // SAFETY: one value reference, one NUL-terminated string that lives across the call.
+        let s = unsafe { (self.fmu.lib.set_string)(self.component, &vr, 1, &p) };
+        Ok(self.check("fmi2SetString", s)?)
+    }
+
+    pub fn get_string(&mut self, vr: u32) -> Result<String> {
+        let mut p: fmi2String = std::ptr::null();
+        // SAFETY: one value reference, one output slot.
+        let s = unsafe { (self.fmu.lib.get_string)(self.component, &vr, 1, &mut p) };
+        self.check("fmi2GetString", s)?;
+        if p.is_null() {
+            return Ok(String::new());
+        }
+        // SAFETY: the FMU returns a NUL-terminated string valid until its next call.
+        Ok(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+    }
+
+    /// Set a parameter or input by name, checking that it exists, is settable and has the type of
+    /// `value` (an Integer value is accepted for a Real variable).
+    pub fn set_by_name(&mut self, name: &str, value: &Value) -> Result<()> {
+        let (vr, ty) = settable(self.model_description(), &self.name, name, value)?;
+        match (ty.api(), value) {
+            (VarType::Real, Value::Real(v)) => self.set_reals(&[vr], &[*v])?,
+            (VarType::Real, Value::Integer(v)) => self.set_reals(&[vr], &[*v as f64])?,
+            (VarType::Integer, Value::Integer(v)) => self.set_integers(&[vr], &[*v])?,
+            (VarType::Boolean, Value::Boolean(v)) => self.set_booleans(&[vr], &[*v])?,
+            (VarType::String, Value::String(v)) => self.set_string(vr, v)?,
+            _ => unreachable!("checked by settable"),
+        }
+        Ok(())
+    }
+
+    /// Get any variable by name.
+    pub fn get_by_name(&mut self, name: &str) -> Result<Value> {
+        let v = self
+            .model_description()
+            .variable(name)
+            .ok_or_else(|| anyhow!("instance \"{}\" has no variable \"{name}\"", self.name))?;
+        let (vr, ty) = (v.value_reference, v.var_type);
+        Ok(match ty.api() {
+            VarType::Real => {
+                let mut o = [0.0];
+                self.get_reals(&[vr], &mut o)?;
+                Value::Real(o[0])
+            }
+            VarType::Integer => {
+                let mut o = [0];
+                self.get_integers(&[vr], &mut o)?;
+                Value::Integer(o[0])
+            }
+            VarType::Boolean => {
+                let mut o = [false];
+                self.get_booleans(&[vr], &mut o)?;
+                Value::Boolean(o[0])
+            }
+            _ => Value::String(self.get_string(vr)?),
+        })
+    }
+}
+
+/// Check that `name` can be given `value` on an instance of `md` before initialisation; returns its
+/// value reference and type.
+pub fn settable(md: &ModelDescription, instance: &str, name: &str, value: &Value) -> Result<(u32, VarType)> {
+    let Some(v) = md.variable(name) else {
+        let similar = md.similar_names(name);
+        let hint = if similar.is_empty() {
+            String::new()
+        } else {
+            format!(" (similar: {})", similar.join(", "))
+        };
+        bail!(
+            "instance \"{instance}\" ({}) has no variable \"{name}\"{hint}",
+            md.model_name
+        );
+    };
+    if !matches!(v.causality, Causality::Parameter | Causality::Input)
+        || v.variability == Variability::Constant
+    {
+        bail!(
+            "\"{instance}.{name}\" is a {} {} variable: only parameters and inputs can be set",
+            format!("{:?}", v.variability).to_lowercase(),
+            v.causality
+        );
+    }
+    let ok = matches!(
+        (v.var_type.api(), value),
+        (VarType::Real, Value::Real(_) | Value::Integer(_))
+            | (VarType::Integer, Value::Integer(_))
+            | (VarType::Boolean, Value::Boolean(_))
+            | (VarType::String, Value::String(_))
+    );
+    if !ok {
+        let given = match value {
+            Value::Real(_) => "a Real",
+            Value::Integer(_) => "an Integer",
+            Value::Boolean(_) => "a Boolean",
+            Value::String(_) => "a String",
+        };
+        bail!(
+            "\"{instance}.{name}\" is of type {}, but {given} value ({value}) was given",
+            v.var_type
+        );
+    }
+    Ok((v.value_reference, v.var_type))
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        if self.state == State::Fatal {
+            log::error!(
+                "instance \"{}\" reported fmi2Fatal: not freeing it (the standard forbids any call)",
+                self.name
+            );
+            return;
+        }
+        if matches!(self.state, State::Initializing | State::Stepping) {
+            // SAFETY: live instance in a state where fmi2Terminate is allowed.
+            let s = unsafe { (self.fmu.lib.terminate)(self.component) };
+            if s > fmi2Warning {
+                log::warn!("fmi2Terminate on \"{}\" returned {}", self.name, status_name(s));
+            }
+        }
+        // SAFETY: the component came from this library's fmi2Instantiate and is freed exactly once.
+        unsafe { (self.fmu.lib.free_instance)(self.component) };
+    }
+}

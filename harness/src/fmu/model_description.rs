@@ -1,0 +1,514 @@
+//! Reading an FMI 2.0 `modelDescription.xml`: what the master needs to address variables by name,
+//! check types and causalities, and order the calls by the declared output dependencies.
+
+use std::collections::HashMap;
+use std::fmt;
+use std::path::Path;
+
+use roxmltree::Node;
+
+use crate::xml::{XmlError, XmlFile, child, children, parse_bool, parse_double};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// The value type of a variable. Enumerations travel through the Integer API.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+    Enumeration,
+}
+
+impl VarType {
+    /// The FMI function family used to get/set this type.
+    pub fn api(self) -> VarType {
+        if self == VarType::Enumeration {
+            VarType::Integer
+        } else {
+            self
+        }
+    }
+}
+
+/// A value of one of the FMI types.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Real(v) => write!(f, "{v:?}"),
+            Value::Integer(v) => write!(f, "{v}"),
+            Value::Boolean(v) => write!(f, "{v}"),
+            Value::String(v) => write!(f, "{v:?}"),
+        }
+    }
+}
+
+impl fmt::Display for Causality {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+            Causality::Independent => "independent",
+        };
+        f.write_str(s)
+    }
+}
+
+impl fmt::Display for VarType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self, f)
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScalarVariable {
+    pub name: String,
+    pub value_reference: u32,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<String>,
+    pub var_type: VarType,
+    pub start: Option<Value>,
+    pub unit: Option<String>,
+    pub declared_type: Option<String>,
+    pub description: Option<String>,
+}
+
+/// One `<Unknown>` of `<ModelStructure><Outputs>`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputDependency {
+    /// Index into `ModelDescription::variables` (0-based).
+    pub variable: usize,
+    /// Indices (0-based) of the variables this output depends on at the same instant;
+    /// `None` when the attribute is absent, which FMI 2.0 reads as "may depend on all inputs".
+    pub dependencies: Option<Vec<usize>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub tolerance: Option<f64>,
+    pub step_size: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelDescription {
+    pub model_name: String,
+    pub guid: String,
+    pub model_identifier: String,
+    pub variables: Vec<ScalarVariable>,
+    pub outputs: Vec<OutputDependency>,
+    pub default_experiment: Option<DefaultExperiment>,
+    /// Enumeration type name → (item name, value).
+    pub enumerations: HashMap<String, Vec<(String, i32)>>,
+    by_name: HashMap<String, usize>,
+}
+
+impl ModelDescription {
+    pub fn from_file(path: &Path) -> anyhow::Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+        Ok(Self::parse(path, &text)?)
+    }
+
+    /// Parse the text of a modelDescription.xml; `file` is only used in error messages.
+    pub fn parse(file: &Path, text: &str) -> Result<Self, XmlError> {
+        let x = XmlFile::parse(file, text)?;
+        let root = x.doc.root_element();
+        if root.tag_name().name() != "fmiModelDescription" {
+            return Err(x.error(
+                root,
+                format!(
+                    "root element is <{}>, not <fmiModelDescription>",
+                    root.tag_name().name()
+                ),
+            ));
+        }
+        let version = x.req(root, "fmiVersion")?;
+        if version.trim() != "2.0" {
+            return Err(x.attr_error(
+                root,
+                "fmiVersion",
+                format!("fmiVersion is \"{version}\": only FMI 2.0 is supported"),
+            ));
+        }
+        let model_name = x.req(root, "modelName")?.to_string();
+        let guid = x.req(root, "guid")?.to_string();
+        let cs = child(root, "CoSimulation")
+            .ok_or_else(|| x.error(root, "no <CoSimulation> element: this is not a Co-Simulation FMU"))?;
+        let model_identifier = x.req(cs, "modelIdentifier")?.to_string();
+        if model_identifier.is_empty()
+            || model_identifier.contains(['/', '\\'])
+            || model_identifier.contains("..")
+        {
+            return Err(x.attr_error(
+                cs,
+                "modelIdentifier",
+                format!("invalid modelIdentifier \"{model_identifier}\""),
+            ));
+        }
+
+        let enumerations = parse_enumerations(&x, root)?;
+
+        let mut variables = Vec::new();
+        if let Some(mv) = child(root, "ModelVariables") {
+            for sv in children(mv, "ScalarVariable") {
+                variables.push(parse_variable(&x, sv)?);
+            }
+        }
+        let mut by_name = HashMap::new();
+        for (i, v) in variables.iter().enumerate() {
+            if by_name.insert(v.name.clone(), i).is_some() {
+                return Err(XmlError {
+                    file: x.file.clone(),
+                    line: 0,
+                    column: 0,
+                    message: format!("variable name \"{}\" is declared twice", v.name),
+                });
+            }
+        }
+
+        let mut outputs = Vec::new();
+        if let Some(outs) = child(root, "ModelStructure").and_then(|ms| child(ms, "Outputs")) {
+            for u in children(outs, "Unknown") {
+                let index: usize = x.req_parse(u, "index")?;
+                if index == 0 || index > variables.len() {
+                    return Err(x.attr_error(
+                        u,
+                        "index",
+                        format!("index {index} is not in 1..={}", variables.len()),
+                    ));
+                }
+                let dependencies = match u.attribute("dependencies") {
+                    None => None,
+                    Some(list) => {
+                        let mut deps = Vec::new();
+                        for tok in list.split_whitespace() {
+                            let d: usize = tok.parse().ok().filter(|&d| d >= 1 && d <= variables.len()).ok_or_else(|| {
+                                x.attr_error(u, "dependencies", format!("attribute `dependencies`: `{tok}` is not a variable index in 1..={}", variables.len()))
+                            })?;
+                            deps.push(d - 1);
+                        }
+                        Some(deps)
+                    }
+                };
+                outputs.push(OutputDependency {
+                    variable: index - 1,
+                    dependencies,
+                });
+            }
+        }
+
+        let default_experiment = match child(root, "DefaultExperiment") {
+            None => None,
+            Some(de) => Some(DefaultExperiment {
+                start_time: opt_double(&x, de, "startTime")?,
+                stop_time: opt_double(&x, de, "stopTime")?,
+                tolerance: opt_double(&x, de, "tolerance")?,
+                step_size: opt_double(&x, de, "stepSize")?,
+            }),
+        };
+
+        Ok(Self {
+            model_name,
+            guid,
+            model_identifier,
+            variables,
+            outputs,
+            default_experiment,
+            enumerations,
+            by_name,
+        })
+    }
+
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.by_name.get(name).copied()
+    }
+
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.index_of(name).map(|i| &self.variables[i])
+    }
+
+    /// Names of variables close to `name` (same prefix or containing it), for "did you mean" hints.
+    pub fn similar_names(&self, name: &str) -> Vec<&str> {
+        let lower = name.to_lowercase();
+        let mut out: Vec<&str> = self
+            .variables
+            .iter()
+            .map(|v| v.name.as_str())
+            .filter(|n| {
+                let nl = n.to_lowercase();
+                nl.contains(&lower) || lower.contains(&nl) || nl.split('_').next() == lower.split('_').next()
+            })
+            .collect();
+        out.truncate(8);
+        out
+    }
+}
+
+fn opt_double(x: &XmlFile<'_>, node: Node<'_, '_>, name: &str) -> Result<Option<f64>, XmlError> {
+    match node.attribute(name) {
+        None => Ok(None),
+        Some(s) => parse_double(s)
+            .map(Some)
+            .map_err(|e| x.attr_error(node, name, format!("attribute `{name}`: {e}"))),
+    }
+}
+
+fn parse_enumerations(
+    x: &XmlFile<'_>,
+    root: Node<'_, '_>,
+) -> Result<HashMap<String, Vec<(String, i32)>>, XmlError> {
+    let mut map = HashMap::new();
+    if let Some(td) = child(root, "TypeDefinitions") {
+        for st in children(td, "SimpleType") {
+            if let Some(en) = child(st, "Enumeration") {
+                let name = x.req(st, "name")?.to_string();
+                let mut items = Vec::new();
+                for item in children(en, "Item") {
+                    items.push((
+                        x.req(item, "name")?.to_string(),
+                        x.req_parse::<i32>(item, "value")?,
+                    ));
+                }
+                map.insert(name, items);
+            }
+        }
+    }
+    Ok(map)
+}
+
+fn parse_variable(x: &XmlFile<'_>, sv: Node<'_, '_>) -> Result<ScalarVariable, XmlError> {
+    let name = x.req(sv, "name")?.to_string();
+    let value_reference: u32 = x.req_parse(sv, "valueReference")?;
+    let causality = match sv.attribute("causality").unwrap_or("local") {
+        "parameter" => Causality::Parameter,
+        "calculatedParameter" => Causality::CalculatedParameter,
+        "input" => Causality::Input,
+        "output" => Causality::Output,
+        "local" => Causality::Local,
+        "independent" => Causality::Independent,
+        other => {
+            return Err(x.attr_error(
+                sv,
+                "causality",
+                format!("variable \"{name}\": unknown causality \"{other}\""),
+            ));
+        }
+    };
+    let variability = match sv.attribute("variability").unwrap_or("continuous") {
+        "constant" => Variability::Constant,
+        "fixed" => Variability::Fixed,
+        "tunable" => Variability::Tunable,
+        "discrete" => Variability::Discrete,
+        "continuous" => Variability::Continuous,
+        other => {
+            return Err(x.attr_error(
+                sv,
+                "variability",
+                format!("variable \"{name}\": unknown variability \"{other}\""),
+            ));
+        }
+    };
+    let initial = sv.attribute("initial").map(str::to_string);
+    let description = sv.attribute("description").map(str::to_string);
+    let tnode = sv
+        .children()
+        .find(|c| c.is_element() && c.tag_name().name() != "Annotations")
+        .ok_or_else(|| {
+            x.error(
+                sv,
+                format!("variable \"{name}\" has no type element (<Real/>, <Integer/>, ...)"),
+            )
+        })?;
+    let var_type = match tnode.tag_name().name() {
+        "Real" => VarType::Real,
+        "Integer" => VarType::Integer,
+        "Boolean" => VarType::Boolean,
+        "String" => VarType::String,
+        "Enumeration" => VarType::Enumeration,
+        other => {
+            return Err(x.error(
+                tnode,
+                format!("variable \"{name}\": unknown type element <{other}>"),
+            ));
+        }
+    };
+    let start = match tnode.attribute("start") {
+        None => None,
+        Some(s) => {
+            let bad = |e: String| {
+                x.attr_error(
+                    tnode,
+                    "start",
+                    format!("variable \"{name}\": attribute `start`: {e}"),
+                )
+            };
+            Some(match var_type {
+                VarType::Real => Value::Real(parse_double(s).map_err(bad)?),
+                VarType::Integer | VarType::Enumeration => Value::Integer(
+                    s.trim()
+                        .parse()
+                        .map_err(|e| bad(format!("`{s}` is not an integer: {e}")))?,
+                ),
+                VarType::Boolean => Value::Boolean(parse_bool(s).map_err(bad)?),
+                VarType::String => Value::String(s.to_string()),
+            })
+        }
+    };
+    Ok(ScalarVariable {
+        name,
+        value_reference,
+        causality,
+        variability,
+        initial,
+        var_type,
+        start,
+        unit: tnode.attribute("unit").map(str::to_string),
+        declared_type: tnode.attribute("declaredType").map(str::to_string),
+        description,
+    })
+}
+
+#[cfg(test)]
+pub(crate) mod tests_support {
+    pub(crate) const SAMPLE: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="gain" guid="{abc}">
+  <CoSimulation modelIdentifier="gain"/>
+  <TypeDefinitions>
+    <SimpleType name="Law"><Enumeration><Item name="P" value="1"/><Item name="PI" value="2"/></Enumeration></SimpleType>
+  </TypeDefinitions>
+  <DefaultExperiment startTime="0" stopTime="2" stepSize="0.01"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" causality="input" variability="continuous"><Real start="0" unit="rad"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output" variability="continuous" initial="calculated"><Real/></ScalarVariable>
+    <ScalarVariable name="x" valueReference="2" causality="output" variability="continuous" initial="exact"><Real start="1e-7"/></ScalarVariable>
+    <ScalarVariable name="k" valueReference="3" causality="parameter" variability="fixed"><Real start="2"/></ScalarVariable>
+    <ScalarVariable name="law" valueReference="4" causality="parameter" variability="fixed"><Enumeration declaredType="Law" start="1"/></ScalarVariable>
+    <ScalarVariable name="on" valueReference="5" causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" dependencies="1"/>
+      <Unknown index="3" dependencies=""/>
+    </Outputs>
+  </ModelStructure>
+</fmiModelDescription>"#;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tests_support::SAMPLE;
+    use super::*;
+
+    #[test]
+    fn parses_variables_structure_and_experiment() {
+        let md = ModelDescription::parse(Path::new("md.xml"), SAMPLE).unwrap();
+        assert_eq!(md.model_identifier, "gain");
+        assert_eq!(md.guid, "{abc}");
+        assert_eq!(md.variables.len(), 6);
+        let u = md.variable("u").unwrap();
+        assert_eq!(
+            (u.causality, u.var_type, u.unit.as_deref()),
+            (Causality::Input, VarType::Real, Some("rad"))
+        );
+        assert_eq!(md.variable("x").unwrap().start, Some(Value::Real(1e-7)));
+        assert_eq!(md.variable("law").unwrap().var_type, VarType::Enumeration);
+        assert_eq!(md.variable("law").unwrap().declared_type.as_deref(), Some("Law"));
+        assert_eq!(md.variable("on").unwrap().start, Some(Value::Boolean(true)));
+        assert_eq!(
+            md.enumerations["Law"],
+            vec![("P".to_string(), 1), ("PI".to_string(), 2)]
+        );
+        assert_eq!(
+            md.outputs[0],
+            OutputDependency {
+                variable: 1,
+                dependencies: Some(vec![0])
+            }
+        );
+        assert_eq!(
+            md.outputs[1],
+            OutputDependency {
+                variable: 2,
+                dependencies: Some(vec![])
+            }
+        );
+        assert_eq!(md.default_experiment.unwrap().step_size, Some(0.01));
+    }
+
+    #[test]
+    fn wrong_version_names_file_line_and_attribute() {
+        let text = SAMPLE.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"");
+        let e = ModelDescription::parse(Path::new("some/md.xml"), &text).unwrap_err();
+        assert_eq!((e.line, e.file.to_str().unwrap()), (2, "some/md.xml"));
+        assert!(e.to_string().contains("fmiVersion"), "{e}");
+        assert!(e.to_string().starts_with("some/md.xml:2:"), "{e}");
+    }
+
+    #[test]
+    fn bad_value_reference_points_at_the_attribute() {
+        let text = SAMPLE.replace(
+            "name=\"k\" valueReference=\"3\"",
+            "name=\"k\" valueReference=\"three\"",
+        );
+        let e = ModelDescription::parse(Path::new("md.xml"), &text).unwrap_err();
+        assert_eq!(e.line, 12);
+        assert!(
+            e.message.contains("valueReference") && e.message.contains("three"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn dependency_out_of_range_is_rejected() {
+        let text = SAMPLE.replace("dependencies=\"1\"", "dependencies=\"9\"");
+        let e = ModelDescription::parse(Path::new("md.xml"), &text).unwrap_err();
+        assert!(
+            e.message.contains("dependencies") && e.message.contains('9'),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn missing_cosimulation_and_malformed_xml() {
+        let e = ModelDescription::parse(
+            Path::new("md.xml"),
+            &SAMPLE.replace("<CoSimulation modelIdentifier=\"gain\"/>", ""),
+        )
+        .unwrap_err();
+        assert!(e.message.contains("CoSimulation"), "{e}");
+        let e = ModelDescription::parse(Path::new("md.xml"), "<fmiModelDescription").unwrap_err();
+        assert_eq!(e.line, 1);
+    }
+}
