@@ -1,7 +1,45 @@
 //! The FMI 2.0 variable model: one table per FMU is the single source of truth for
 //! value references, names, causality, variability, start values, units and
 //! descriptions. The `modelDescription.xml` is rendered from it and the GUID is a hash of it.
+//!
+//! ```
+//! use model_description::*;
+//! static VARS: [ScalarVariable; 2] = [
+//!     ScalarVariable::real("u", 1).input().start(0.0).unit("rad/s"),
+//!     ScalarVariable::real("y", 2).output().unit("rad").depends_on(&[]),
+//! ];
+//! let info = ModelInfo {
+//!     model_name: "demo",
+//!     model_identifier: "demo",
+//!     description: "",
+//!     author: "",
+//!     version: "1",
+//!     generation_tool: "doc test",
+//!     variables: &VARS,
+//!     enumeration_types: &[],
+//!     real_types: &[],
+//!     log_categories: STANDARD_LOG_CATEGORIES,
+//!     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 20.0, tolerance: None, step_size: 0.01 },
+//!     capabilities: CoSimulationCapabilities::OURS,
+//! };
+//! validate(&info).unwrap();
+//! let xml = render(&info).unwrap();
+//! assert!(xml.contains(&guid(&info)));
+//! ```
 
+mod float;
+mod guid;
+mod render;
+mod rules;
+pub mod units;
+mod validate;
 mod variable;
 
+#[cfg(test)]
+mod test_model;
+
+pub use float::xs_double;
+pub use guid::guid;
+pub use render::{RenderError, render};
+pub use validate::validate;
 pub use variable::*;

@@ -97,7 +97,7 @@ pub struct ScalarVariable {
     pub description: &'static str,
     pub causality: Causality,
     pub variability: Variability,
-    /// `None`: the attribute is omitted (the standard's default for the combination).
+    /// `None`: the standard's default for the combination (rendering writes that default out).
     pub initial: Option<Initial>,
     pub var_type: VarType,
     /// Only meaningful for outputs (and initial unknowns).
