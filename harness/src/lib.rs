@@ -3,4 +3,5 @@
 //! fixed-step algorithm ordered by the FMUs' declared dependencies, and records CSV files.
 
 pub mod fmu;
+pub mod ssp;
 pub mod xml;

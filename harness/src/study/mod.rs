@@ -1,3 +1,4 @@
 pub mod filter;
 pub mod metrics;
 pub mod series;
+pub mod claims;

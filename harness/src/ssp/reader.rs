@@ -1,0 +1,305 @@
+//! Reading `SystemStructure.ssd` (alone or inside a `.ssp` zip) and `.ssv` parameter sets.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use roxmltree::Node;
+
+use super::model::{Component, Connection, Connector, SsdExperiment, SystemStructure};
+use crate::fmu::{Value, VarType};
+use crate::xml::{XmlError, XmlFile, child, children, parse_bool, parse_double};
+
+/// Read a system from a `.ssp` archive or a `.ssd` file.
+pub fn read_system(path: &Path) -> Result<SystemStructure> {
+    if !path.exists() {
+        bail!("system file {} does not exist", path.display());
+    }
+    let is_ssp = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ssp"));
+    if is_ssp {
+        let dir = tempfile::Builder::new().prefix("harness-ssp-").tempdir()?;
+        crate::fmu::archive::unzip_into(path, dir.path())?;
+        let ssd = dir.path().join("SystemStructure.ssd");
+        if !ssd.is_file() {
+            bail!(
+                "{}: the archive has no SystemStructure.ssd at its root",
+                path.display()
+            );
+        }
+        let text = std::fs::read_to_string(&ssd)?;
+        let shown = PathBuf::from(format!("{}!/SystemStructure.ssd", path.display()));
+        let mut sys = parse_ssd(&shown, &text, dir.path())?;
+        sys._unpacked = Some(dir);
+        Ok(sys)
+    } else {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        parse_ssd(path, &text, &base)
+    }
+}
+
+/// Parse the text of an .ssd; relative `source`s resolve against `base`.
+pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure> {
+    let x = XmlFile::parse(file, text)?;
+    let root = x.doc.root_element();
+    if root.tag_name().name() != "SystemStructureDescription" {
+        return Err(x
+            .error(
+                root,
+                format!(
+                    "root element is <{}>, not <ssd:SystemStructureDescription>",
+                    root.tag_name().name()
+                ),
+            )
+            .into());
+    }
+    let version = x.req(root, "version")?;
+    if !version.starts_with("1.") {
+        return Err(x
+            .attr_error(root, "version", format!("SSP version \"{version}\" is not 1.x"))
+            .into());
+    }
+    let name = x.req(root, "name")?.to_string();
+    let system = child(root, "System").ok_or_else(|| x.error(root, "no <ssd:System> element"))?;
+    let system_name = x.req(system, "name")?.to_string();
+    if let Some(c) = child(system, "Connectors").and_then(|c| child(c, "Connector")) {
+        return Err(x
+            .error(
+                c,
+                "system-level connectors are not supported by this master (connect components directly)",
+            )
+            .into());
+    }
+    if let Some(b) = child(system, "ParameterBindings") {
+        return Err(x
+            .error(
+                b,
+                "system-level parameter bindings are not supported: bind parameters per component",
+            )
+            .into());
+    }
+
+    let mut components = Vec::new();
+    if let Some(elements) = child(system, "Elements") {
+        for e in elements.children().filter(Node::is_element) {
+            match e.tag_name().name() {
+                "Component" => components.push(parse_component(&x, e, base)?),
+                other => {
+                    return Err(x
+                        .error(
+                            e,
+                            format!(
+                                "<ssd:{other}> elements are not supported (only a flat system of components)"
+                            ),
+                        )
+                        .into());
+                }
+            }
+        }
+    }
+
+    let mut connections = Vec::new();
+    if let Some(cs) = child(system, "Connections") {
+        for c in children(cs, "Connection") {
+            let start_element = c.attribute("startElement").ok_or_else(|| {
+                x.error(
+                    c,
+                    "a connection without startElement (to a system connector) is not supported",
+                )
+            })?;
+            let end_element = c.attribute("endElement").ok_or_else(|| {
+                x.error(
+                    c,
+                    "a connection without endElement (to a system connector) is not supported",
+                )
+            })?;
+            if child(c, "LinearTransformation").is_some()
+                || child(c, "BooleanMappingTransformation").is_some()
+            {
+                return Err(x.error(c, "connection transformations are not supported").into());
+            }
+            let conn = Connection {
+                start_element: start_element.to_string(),
+                start_connector: x.req(c, "startConnector")?.to_string(),
+                end_element: end_element.to_string(),
+                end_connector: x.req(c, "endConnector")?.to_string(),
+            };
+            for (el, attr) in [
+                (&conn.start_element, "startElement"),
+                (&conn.end_element, "endElement"),
+            ] {
+                if !components.iter().any(|k: &Component| &k.name == el) {
+                    return Err(x
+                        .attr_error(c, attr, format!("connection refers to unknown element \"{el}\""))
+                        .into());
+                }
+            }
+            connections.push(conn);
+        }
+    }
+
+    let mut default_experiment = SsdExperiment::default();
+    if let Some(de) = child(root, "DefaultExperiment") {
+        default_experiment.start_time = opt_double(&x, de, "startTime")?;
+        default_experiment.stop_time = opt_double(&x, de, "stopTime")?;
+    }
+    // Vendor step annotations: the OSP one in the DefaultExperiment, the OMSimulator one on the system.
+    for n in x.doc.descendants().filter(Node::is_element) {
+        let step = match n.tag_name().name() {
+            "FixedStepAlgorithm" => opt_double(&x, n, "baseStepSize")?,
+            "FixedStepMaster" => opt_double(&x, n, "stepSize")?,
+            _ => None,
+        };
+        if default_experiment.step_size.is_none() {
+            default_experiment.step_size = step;
+        }
+    }
+
+    Ok(SystemStructure {
+        name,
+        system_name,
+        components,
+        connections,
+        default_experiment,
+        _unpacked: None,
+    })
+}
+
+fn opt_double(x: &XmlFile<'_>, n: Node<'_, '_>, name: &str) -> Result<Option<f64>, XmlError> {
+    match n.attribute(name) {
+        None => Ok(None),
+        Some(s) => parse_double(s)
+            .map(Some)
+            .map_err(|e| x.attr_error(n, name, format!("attribute `{name}`: {e}"))),
+    }
+}
+
+fn parse_component(x: &XmlFile<'_>, e: Node<'_, '_>, base: &Path) -> Result<Component> {
+    let name = x.req(e, "name")?.to_string();
+    let source = x.req(e, "source")?.to_string();
+    let mime_type = e
+        .attribute("type")
+        .unwrap_or("application/x-fmu-sharedlibrary")
+        .to_string();
+    if mime_type != "application/x-fmu-sharedlibrary" {
+        return Err(x
+            .attr_error(
+                e,
+                "type",
+                format!("component \"{name}\" has type \"{mime_type}\": only FMUs are supported"),
+            )
+            .into());
+    }
+    let implementation = e.attribute("implementation").unwrap_or("any").to_string();
+    if !matches!(implementation.as_str(), "any" | "CoSimulation") {
+        return Err(x
+            .attr_error(e, "implementation", format!("component \"{name}\": implementation \"{implementation}\" is not supported (CoSimulation only)"))
+            .into());
+    }
+    let mut connectors = Vec::new();
+    if let Some(cs) = child(e, "Connectors") {
+        for c in children(cs, "Connector") {
+            let var_type = c
+                .children()
+                .filter(Node::is_element)
+                .find_map(|t| match t.tag_name().name() {
+                    "Real" => Some(VarType::Real),
+                    "Integer" => Some(VarType::Integer),
+                    "Boolean" => Some(VarType::Boolean),
+                    "String" => Some(VarType::String),
+                    "Enumeration" => Some(VarType::Enumeration),
+                    _ => None,
+                });
+            connectors.push(Connector {
+                name: x.req(c, "name")?.to_string(),
+                kind: x.req(c, "kind")?.to_string(),
+                var_type,
+            });
+        }
+    }
+    let mut parameters = Vec::new();
+    if let Some(bs) = child(e, "ParameterBindings") {
+        for b in children(bs, "ParameterBinding") {
+            if b.attribute("prefix").is_some_and(|p| !p.is_empty()) {
+                return Err(x
+                    .attr_error(b, "prefix", "parameter bindings with a prefix are not supported")
+                    .into());
+            }
+            if child(b, "ParameterMapping").is_some() {
+                return Err(x.error(b, "parameter mappings are not supported").into());
+            }
+            if let Some(src) = b.attribute("source") {
+                let path = base.join(src);
+                parameters.extend(
+                    read_ssv(&path).with_context(|| format!("parameter binding of component \"{name}\""))?,
+                );
+            }
+            if let Some(set) = child(b, "ParameterValues").and_then(|pv| child(pv, "ParameterSet")) {
+                parameters.extend(parse_parameter_set(x, set)?);
+            }
+        }
+    }
+    Ok(Component {
+        fmu_path: base.join(&source),
+        name,
+        source,
+        mime_type,
+        implementation,
+        connectors,
+        parameters,
+    })
+}
+
+/// Read an `.ssv` file: `(name, value)` pairs in document order.
+pub fn read_ssv(path: &Path) -> Result<Vec<(String, Value)>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read parameter file {}", path.display()))?;
+    let x = XmlFile::parse(path, &text)?;
+    let root = x.doc.root_element();
+    if root.tag_name().name() != "ParameterSet" {
+        return Err(x
+            .error(
+                root,
+                format!(
+                    "root element is <{}>, not <ssv:ParameterSet>",
+                    root.tag_name().name()
+                ),
+            )
+            .into());
+    }
+    Ok(parse_parameter_set(&x, root)?)
+}
+
+fn parse_parameter_set(x: &XmlFile<'_>, set: Node<'_, '_>) -> Result<Vec<(String, Value)>, XmlError> {
+    let mut out = Vec::new();
+    let Some(ps) = child(set, "Parameters") else {
+        return Ok(out);
+    };
+    for p in children(ps, "Parameter") {
+        let name = x.req(p, "name")?.to_string();
+        let t = p
+            .children()
+            .find(|c| c.is_element() && c.tag_name().name() != "Annotations")
+            .ok_or_else(|| x.error(p, format!("parameter \"{name}\" has no value element")))?;
+        let raw = x.req(t, "value")?;
+        let bad = |e: String| x.attr_error(t, "value", format!("parameter \"{name}\": {e}"));
+        let value = match t.tag_name().name() {
+            "Real" => Value::Real(parse_double(raw).map_err(bad)?),
+            "Integer" => Value::Integer(
+                raw.trim()
+                    .parse()
+                    .map_err(|e| bad(format!("`{raw}` is not an integer: {e}")))?,
+            ),
+            "Boolean" => Value::Boolean(parse_bool(raw).map_err(bad)?),
+            "String" | "Enumeration" => Value::String(raw.to_string()),
+            other => {
+                return Err(x.error(
+                    t,
+                    format!("parameter \"{name}\": <ssv:{other}> values are not supported"),
+                ));
+            }
+        };
+        out.push((name, value));
+    }
+    Ok(out)
+}

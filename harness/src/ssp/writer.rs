@@ -1,0 +1,407 @@
+//! Writing SSP 1.0 in the subset that OMSimulator, libcosim and fmpy all read (see the issue):
+//! `version="1.0"`, the standard prefixes, `type="application/x-fmu-sharedlibrary"` and
+//! `implementation="CoSimulation"` on every component, every connector typed, only connected
+//! connectors declared, no system-level bindings / prefix / LinearTransformation, and both vendor
+//! step annotations (OMSimulator's on the system, OSP's in the DefaultExperiment).
+
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+
+use crate::fmu::archive::UnpackedFmu;
+use crate::fmu::{Causality, ModelDescription, Value, VarType};
+
+const NS: &str = concat!(
+    r#"xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" "#,
+    r#"xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" "#,
+    r#"xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" "#,
+    r#"xmlns:oms="https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd" "#,
+    r#"xmlns:osp="https://opensimulationplatform.com/xsd/OspModelDescription""#
+);
+
+/// A component to write: name, FMU path inside the archive, its connectors and its .ssv.
+pub struct ComponentSpec<'a> {
+    pub name: &'a str,
+    pub source: String,
+    pub connectors: Vec<(String, &'static str, VarType)>,
+    /// Written to `resources/<name>.ssv` and bound with `source=`; empty = no binding.
+    pub parameters: Vec<(String, Value)>,
+}
+
+pub struct SystemSpec<'a> {
+    pub name: &'a str,
+    pub components: Vec<ComponentSpec<'a>>,
+    /// (start element, start connector, end element, end connector)
+    pub connections: Vec<(&'a str, &'a str, &'a str, &'a str)>,
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// xs:double in a round-trip form.
+fn dbl(v: f64) -> String {
+    if v.is_nan() {
+        "NaN".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "INF".into() } else { "-INF".into() }
+    } else {
+        format!("{v:?}")
+    }
+}
+
+fn type_element(t: VarType) -> &'static str {
+    match t {
+        VarType::Real => "<ssc:Real/>",
+        VarType::Integer => "<ssc:Integer/>",
+        VarType::Boolean => "<ssc:Boolean/>",
+        VarType::String => "<ssc:String/>",
+        // SSP 1.0 requires a `name` on ssc:Enumeration; enumerations are exchanged as integers here.
+        VarType::Enumeration => "<ssc:Integer/>",
+    }
+}
+
+pub fn ssv_path(component: &str) -> String {
+    format!("resources/{component}.ssv")
+}
+
+/// The text of `SystemStructure.ssd`.
+pub fn render_ssd(sys: &SystemSpec<'_>) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        s,
+        r#"<ssd:SystemStructureDescription {NS} version="1.0" name="{}">"#,
+        esc(sys.name)
+    );
+    let _ = writeln!(s, r#"  <ssd:System name="{}">"#, esc(sys.name));
+    let _ = writeln!(s, "    <ssd:Elements>");
+    for c in &sys.components {
+        let _ = writeln!(
+            s,
+            r#"      <ssd:Component name="{}" type="application/x-fmu-sharedlibrary" source="{}" implementation="CoSimulation">"#,
+            esc(c.name),
+            esc(&c.source)
+        );
+        let _ = writeln!(s, "        <ssd:Connectors>");
+        for (name, kind, t) in &c.connectors {
+            let _ = writeln!(
+                s,
+                r#"          <ssd:Connector name="{}" kind="{kind}">{}</ssd:Connector>"#,
+                esc(name),
+                type_element(*t)
+            );
+        }
+        let _ = writeln!(s, "        </ssd:Connectors>");
+        if !c.parameters.is_empty() {
+            let _ = writeln!(s, "        <ssd:ParameterBindings>");
+            let _ = writeln!(
+                s,
+                r#"          <ssd:ParameterBinding type="application/x-ssp-parameter-set" source="{}"/>"#,
+                ssv_path(c.name)
+            );
+            let _ = writeln!(s, "        </ssd:ParameterBindings>");
+        }
+        let _ = writeln!(s, "      </ssd:Component>");
+    }
+    let _ = writeln!(s, "    </ssd:Elements>");
+    let _ = writeln!(s, "    <ssd:Connections>");
+    for (se, sc, ee, ec) in &sys.connections {
+        let _ = writeln!(
+            s,
+            r#"      <ssd:Connection startElement="{}" startConnector="{}" endElement="{}" endConnector="{}"/>"#,
+            esc(se),
+            esc(sc),
+            esc(ee),
+            esc(ec)
+        );
+    }
+    let _ = writeln!(s, "    </ssd:Connections>");
+    let _ = writeln!(s, "    <ssd:Annotations>");
+    let _ = writeln!(s, r#"      <ssc:Annotation type="org.openmodelica">"#);
+    let _ = writeln!(s, "        <oms:Annotations>");
+    let _ = writeln!(s, "          <oms:SimulationInformation>");
+    let _ = writeln!(
+        s,
+        r#"            <oms:FixedStepMaster description="oms-ma" stepSize="{}"/>"#,
+        dbl(sys.step_size)
+    );
+    let _ = writeln!(s, "          </oms:SimulationInformation>");
+    let _ = writeln!(s, "        </oms:Annotations>");
+    let _ = writeln!(s, "      </ssc:Annotation>");
+    let _ = writeln!(s, "    </ssd:Annotations>");
+    let _ = writeln!(s, "  </ssd:System>");
+    let _ = writeln!(
+        s,
+        r#"  <ssd:DefaultExperiment startTime="{}" stopTime="{}">"#,
+        dbl(sys.start_time),
+        dbl(sys.stop_time)
+    );
+    let _ = writeln!(s, "    <ssd:Annotations>");
+    let _ = writeln!(s, r#"      <ssc:Annotation type="com.opensimulationplatform">"#);
+    let _ = writeln!(
+        s,
+        r#"        <osp:FixedStepAlgorithm baseStepSize="{}"/>"#,
+        dbl(sys.step_size)
+    );
+    let _ = writeln!(s, "      </ssc:Annotation>");
+    let _ = writeln!(s, "    </ssd:Annotations>");
+    let _ = writeln!(s, "  </ssd:DefaultExperiment>");
+    let _ = writeln!(s, "</ssd:SystemStructureDescription>");
+    s
+}
+
+/// The text of a `.ssv` parameter set.
+pub fn render_ssv(name: &str, parameters: &[(String, Value)]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        s,
+        r#"<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="{}">"#,
+        esc(name)
+    );
+    let _ = writeln!(s, "  <ssv:Parameters>");
+    for (n, v) in parameters {
+        let value = match v {
+            Value::Real(x) => format!(r#"<ssv:Real value="{}"/>"#, dbl(*x)),
+            Value::Integer(i) => format!(r#"<ssv:Integer value="{i}"/>"#),
+            Value::Boolean(b) => format!(r#"<ssv:Boolean value="{b}"/>"#),
+            Value::String(t) => format!(r#"<ssv:String value="{}"/>"#, esc(t)),
+        };
+        let _ = writeln!(
+            s,
+            r#"    <ssv:Parameter name="{}">{value}</ssv:Parameter>"#,
+            esc(n)
+        );
+    }
+    let _ = writeln!(s, "  </ssv:Parameters>");
+    let _ = writeln!(s, "</ssv:ParameterSet>");
+    s
+}
+
+/// The signals of the paper's closed loop (SPEC §4): plant → controller measurements, controller →
+/// plant pump speed command.
+pub const CLOSED_LOOP_CONNECTIONS: &[(&str, &str, &str, &str)] = &[
+    ("plant", "theta_meas", "controller", "theta_meas"),
+    ("plant", "p1_meas", "controller", "p1_meas"),
+    ("plant", "p2_meas", "controller", "p2_meas"),
+    ("controller", "pump_speed_cmd", "plant", "pump_speed_cmd"),
+];
+
+/// The bindings shipped in the .ssp: scenario S1 with the proposed HOSMC + EHGO controller, so that
+/// another SSP tool running the archive alone gets the paper's main case.
+fn closed_loop_bindings(instance: &str) -> Vec<(String, Value)> {
+    let v: &[(&str, Value)] = match instance {
+        "plant" => &[("seed", Value::Integer(1)), ("payload_force", Value::Real(50.0))],
+        "controller" => &[
+            ("controller", Value::Integer(4)),
+            ("ref_amplitude", Value::Real(1.0)),
+            ("ref_frequency", Value::Real(0.1)),
+        ],
+        _ => &[],
+    };
+    v.iter().map(|(n, x)| (n.to_string(), x.clone())).collect()
+}
+
+/// Check a binding against the FMU's variables and adapt its type (Integer for an Enumeration and a
+/// Real given as Integer), so a renamed variable fails here and not in another tool.
+fn checked_binding(
+    md: &ModelDescription,
+    instance: &str,
+    name: &str,
+    value: &Value,
+) -> Result<(String, Value)> {
+    let Some(var) = md.variable(name) else {
+        bail!("the {instance} FMU has no variable \"{name}\" (needed by the closed-loop .ssp bindings)")
+    };
+    let v = match (var.var_type, value) {
+        (VarType::Real, Value::Integer(i)) => Value::Real(*i as f64),
+        (VarType::Real, Value::Real(_))
+        | (VarType::Integer | VarType::Enumeration, Value::Integer(_))
+        | (VarType::Boolean, Value::Boolean(_)) => value.clone(),
+        (t, v) => bail!("\"{instance}.{name}\" is {t}, the binding gives {v}"),
+    };
+    Ok((name.to_string(), v))
+}
+
+/// Write `ehra_closed_loop.ssp`: `SystemStructure.ssd`, `resources/ehra_plant.fmu`,
+/// `resources/ehra_controller.fmu`, `resources/plant.ssv`, `resources/controller.ssv`.
+/// Byte-reproducible (fixed timestamps and order).
+pub fn write_closed_loop_ssp(plant_fmu: &Path, controller_fmu: &Path, out: &Path) -> Result<()> {
+    let plant = UnpackedFmu::open(plant_fmu)?;
+    let controller = UnpackedFmu::open(controller_fmu)?;
+    let fmus = [
+        ("plant", &plant, plant_fmu),
+        ("controller", &controller, controller_fmu),
+    ];
+    let mut components = Vec::new();
+    for (name, fmu, path) in fmus {
+        let md = &fmu.model_description;
+        let mut connectors = Vec::new();
+        for (se, sc, ee, ec) in CLOSED_LOOP_CONNECTIONS {
+            let (var, kind, want) = if *se == name {
+                (*sc, "output", Causality::Output)
+            } else if *ee == name {
+                (*ec, "input", Causality::Input)
+            } else {
+                continue;
+            };
+            let v = md
+                .variable(var)
+                .with_context(|| format!("{}: no variable \"{var}\" (SPEC §4)", path.display()))?;
+            if v.causality != want {
+                bail!(
+                    "{}: \"{var}\" is {}, the closed loop needs an {want}",
+                    path.display(),
+                    v.causality
+                );
+            }
+            connectors.push((var.to_string(), kind, v.var_type));
+        }
+        let parameters = closed_loop_bindings(name)
+            .iter()
+            .map(|(n, v)| checked_binding(md, name, n, v))
+            .collect::<Result<Vec<_>>>()?;
+        let file = path
+            .file_name()
+            .context("FMU path has no file name")?
+            .to_string_lossy()
+            .into_owned();
+        components.push(ComponentSpec {
+            name,
+            source: format!("resources/{file}"),
+            connectors,
+            parameters,
+        });
+    }
+    let spec = SystemSpec {
+        name: "ehra_closed_loop",
+        components,
+        connections: CLOSED_LOOP_CONNECTIONS.to_vec(),
+        start_time: 0.0,
+        stop_time: 20.0,
+        step_size: 0.01,
+    };
+    let mut entries: Vec<(String, Vec<u8>)> =
+        vec![("SystemStructure.ssd".into(), render_ssd(&spec).into_bytes())];
+    for c in &spec.components {
+        entries.push((
+            c.source.clone(),
+            std::fs::read(if c.name == "plant" {
+                plant_fmu
+            } else {
+                controller_fmu
+            })?,
+        ));
+        if !c.parameters.is_empty() {
+            entries.push((ssv_path(c.name), render_ssv(c.name, &c.parameters).into_bytes()));
+        }
+    }
+    write_zip(out, &entries)
+}
+
+fn write_zip(out: &Path, entries: &[(String, Vec<u8>)]) -> Result<()> {
+    if let Some(parent) = out.parent() {
+        std::fs::create_dir_all(parent)?;
+    }
+    let tmp = out.with_extension("ssp.part");
+    let mut z =
+        zip::ZipWriter::new(File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .last_modified_time(zip::DateTime::default())
+        .unix_permissions(0o644);
+    for (name, data) in entries {
+        z.start_file(name.as_str(), opts)?;
+        z.write_all(data)?;
+    }
+    z.finish()?;
+    std::fs::rename(&tmp, out)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ssp::reader::{parse_ssd, read_ssv};
+
+    fn spec() -> SystemSpec<'static> {
+        SystemSpec {
+            name: "loop",
+            components: vec![
+                ComponentSpec {
+                    name: "a",
+                    source: "resources/a.fmu".into(),
+                    connectors: vec![("y".into(), "output", VarType::Real)],
+                    parameters: vec![("k".into(), Value::Real(1e-7)), ("n".into(), Value::Integer(3))],
+                },
+                ComponentSpec {
+                    name: "b",
+                    source: "resources/b.fmu".into(),
+                    connectors: vec![("u".into(), "input", VarType::Real)],
+                    parameters: vec![],
+                },
+            ],
+            connections: vec![("a", "y", "b", "u")],
+            start_time: 0.0,
+            stop_time: 20.0,
+            step_size: 0.01,
+        }
+    }
+
+    #[test]
+    fn what_is_written_reads_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = spec();
+        std::fs::create_dir_all(dir.path().join("resources")).unwrap();
+        std::fs::write(
+            dir.path().join(ssv_path("a")),
+            render_ssv("a", &s.components[0].parameters),
+        )
+        .unwrap();
+        let text = render_ssd(&s);
+        let sys = parse_ssd(Path::new("x.ssd"), &text, dir.path()).unwrap();
+        assert_eq!(sys.components.len(), 2);
+        assert_eq!(
+            sys.components[0].parameters,
+            vec![("k".into(), Value::Real(1e-7)), ("n".into(), Value::Integer(3))]
+        );
+        assert_eq!(sys.components[1].connectors[0].var_type, Some(VarType::Real));
+        assert_eq!(sys.connections[0].end_connector, "u");
+        assert_eq!(sys.default_experiment.step_size, Some(0.01));
+        assert_eq!(sys.default_experiment.stop_time, Some(20.0));
+        assert_eq!(read_ssv(&dir.path().join("resources/a.ssv")).unwrap().len(), 2);
+        for needle in [
+            "version=\"1.0\"",
+            "implementation=\"CoSimulation\"",
+            "oms:FixedStepMaster",
+            "osp:FixedStepAlgorithm",
+        ] {
+            assert!(text.contains(needle), "{needle}");
+        }
+        assert!(!text.contains("LinearTransformation") && !text.contains("prefix="));
+    }
+
+    #[test]
+    fn unknown_element_in_connection_is_an_error_with_position() {
+        let mut s = spec();
+        s.components[0].parameters.clear();
+        let text = render_ssd(&s).replace("endElement=\"b\"", "endElement=\"c\"");
+        let e = parse_ssd(Path::new("x.ssd"), &text, Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("x.ssd:") && e.contains("unknown element \"c\""),
+            "{e}"
+        );
+    }
+}
