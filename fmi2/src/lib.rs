@@ -1,10 +1,24 @@
 //! FMI 2.0 Co-Simulation export shim.
 //!
-//! A model crate implements the safe [`Model`] trait; a thin `cdylib` crate calls
-//! [`export_fmu!`] once, which emits every `fmi2*` symbol of the common and Co-Simulation API
-//! as a few-line forwarder into the generic adapter of this crate.
+//! Call flow: `extern "C" fn fmi2DoStep` (emitted by [`export_fmu!`] in a thin cdylib crate)
+//! → [`ffi::do_step`] (pointer checks, `catch_unwind`) → `Instance::do_step` (state machine,
+//! time checks, status folding, logging) → [`Model::do_step`] (the physics, safe Rust).
+//!
+//! All `unsafe` of the export side lives in `ffi.rs`, `logging.rs` and the macro's forwarders.
 
+// The C API's names (fmi2OK, fmi2Error, ...) are used as they are in the standard.
+#![allow(non_upper_case_globals)]
+
+#[doc(hidden)]
+pub mod export;
+pub mod ffi;
+pub mod fmu_state;
+pub mod instance;
+pub mod lifecycle;
+pub mod logging;
+mod lookup;
 mod model;
 
+pub use fmi2_sys;
 pub use model::*;
 pub use model_description;

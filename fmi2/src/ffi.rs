@@ -1,0 +1,699 @@
+//! The C side of the adapter: raw pointers in, safe [`Instance`] calls out.
+//!
+//! Every entry point (1) checks its pointers, (2) runs the body under `catch_unwind` so that a
+//! panic becomes `fmi2Error` plus a log line instead of unwinding into the importing tool, and
+//! (3) hands slices and strings to [`Instance`], which owns the state machine. The
+//! `export_fmu!` macro emits one `#[no_mangle] extern "C"` forwarder per function into these.
+//!
+//! Limits of what can be checked: a NULL pointer is always refused; a non-NULL pointer that is
+//! not an instance (or FMU state) of this FMU is refused when its first word is not our tag,
+//! which catches most mistakes but, being a read through a foreign pointer, cannot be a guarantee.
+
+use std::ffi::{CStr, c_char};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::ptr;
+
+use fmi2_sys::*;
+
+use crate::fmu_state::{STATE_TAG, StateBox};
+use crate::instance::{INSTANCE_TAG, Instance, StatusValue};
+use crate::lifecycle::allowed;
+use crate::logging::Logger;
+use crate::model::Model;
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic payload".to_string())
+}
+
+/// Runs `body` on the instance behind `c`, catching panics.
+///
+/// # Safety
+/// `c` must be NULL or a pointer returned by `instantiate::<M>` and not yet freed.
+unsafe fn with_instance<M: Model>(
+    c: fmi2Component,
+    function: &str,
+    body: impl FnOnce(&mut Instance<M>) -> fmi2Status,
+) -> fmi2Status {
+    let ptr = c.cast::<Instance<M>>();
+    if ptr.is_null() {
+        return fmi2Error;
+    }
+    // SAFETY: non-NULL and, by the caller's contract, an instance of ours; the tag read is the
+    // best-effort check documented at the top of this file.
+    if unsafe { (*ptr).tag } != INSTANCE_TAG {
+        return fmi2Error;
+    }
+    match catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: checked above; FMI forbids concurrent calls on one instance, so this is the only
+        // reference for the duration of the call.
+        body(unsafe { &mut *ptr })
+    })) {
+        Ok(status) => status,
+        Err(payload) => {
+            let message = format!(
+                "{function}: internal error (panic): {}",
+                panic_message(payload.as_ref())
+            );
+            // SAFETY: the instance memory is still valid after an unwind (Rust keeps it memory-safe);
+            // the model may be inconsistent, which the error state records.
+            unsafe { &mut *ptr }.fail(fmi2Error, &message)
+        }
+    }
+}
+
+/// A slice from a C array; `None` if the pointer is NULL while `n > 0`.
+///
+/// # Safety
+/// If non-NULL, `p` must point to `n` valid elements.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        return Some(&[]);
+    }
+    if p.is_null() {
+        return None;
+    }
+    // SAFETY: non-NULL and, by the caller's contract, `n` valid elements.
+    Some(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+/// # Safety
+/// As [`slice`], and nothing else may alias the elements during the call.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        return Some(&mut []);
+    }
+    if p.is_null() {
+        return None;
+    }
+    // SAFETY: non-NULL, `n` valid elements, exclusively ours for the call (caller's contract).
+    Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// # Safety
+/// `s` must be NULL or a NUL-terminated string.
+unsafe fn string<'a>(s: *const c_char) -> Option<&'a str> {
+    if s.is_null() {
+        return None;
+    }
+    // SAFETY: non-NULL and NUL-terminated by the caller's contract.
+    unsafe { CStr::from_ptr(s) }.to_str().ok()
+}
+
+fn null_argument<M: Model>(inst: &mut Instance<M>, function: &str, what: &str, n: usize) -> fmi2Status {
+    inst.fail(
+        fmi2Error,
+        &format!("{function}: argument '{what}' is NULL while its length is {n}"),
+    )
+}
+
+// ------------------------------------------------------------------ instantiate / free
+
+/// # Safety
+/// The pointers must follow the FMI 2.0 contract of `fmi2Instantiate` (strings NUL-terminated,
+/// `functions` NULL or valid for the call).
+#[allow(clippy::too_many_arguments)] // the C signature plus our GUID
+pub unsafe fn instantiate<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+    guid: &'static str,
+) -> fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            eprintln!("fmi2Instantiate: the callback functions pointer is NULL; cannot create an instance");
+            return ptr::null_mut();
+        }
+        // SAFETY: non-NULL, and the caller promises a valid fmi2CallbackFunctions for the call.
+        let callbacks = unsafe { *functions };
+        // SAFETY: NULL or a NUL-terminated string (FMI contract).
+        let name = unsafe { string(instance_name) };
+        let logger = Logger::new(
+            callbacks.logger,
+            callbacks.component_environment,
+            name.unwrap_or("?"),
+            M::info().log_categories,
+            logging_on != 0,
+        );
+        if callbacks.logger.is_none() {
+            eprintln!("fmi2Instantiate: functions->logger is NULL; FMI 2.0 requires a logger");
+            return ptr::null_mut();
+        }
+        let Some(name) = name.filter(|n| !n.is_empty()) else {
+            logger.error("fmi2Instantiate: instanceName must be a non-empty UTF-8 string");
+            return ptr::null_mut();
+        };
+        // SAFETY: NULL or a NUL-terminated string (FMI contract).
+        let Some(given_guid) = (unsafe { string(fmu_guid) }) else {
+            logger.error(&format!("fmi2Instantiate({name}): fmuGUID is NULL or not UTF-8"));
+            return ptr::null_mut();
+        };
+        // SAFETY: NULL or a NUL-terminated string (FMI contract).
+        match unsafe { string(fmu_resource_location) } {
+            None => logger.log(
+                fmi2Warning,
+                "logStatusWarning",
+                "fmi2Instantiate: fmuResourceLocation is NULL (this FMU needs no resources; continuing)",
+            ),
+            Some(loc) if !loc.starts_with("file:") => logger.log(
+                fmi2Warning,
+                "logStatusWarning",
+                &format!("fmi2Instantiate: fmuResourceLocation '{loc}' is not a file: URI (continuing)"),
+            ),
+            Some(_) => {}
+        }
+        match Instance::<M>::new(logger, fmu_type, given_guid, guid) {
+            Ok(instance) => {
+                instance
+                    .logger
+                    .log(fmi2OK, "logEvents", &format!("instantiated '{name}'"));
+                Box::into_raw(Box::new(instance)).cast()
+            }
+            Err(message) => {
+                // The logger was moved into the failed constructor; report through a fresh one.
+                Logger::new(
+                    callbacks.logger,
+                    callbacks.component_environment,
+                    name,
+                    &[],
+                    false,
+                )
+                .error(&message);
+                ptr::null_mut()
+            }
+        }
+    }));
+    result.unwrap_or(ptr::null_mut())
+}
+
+/// # Safety
+/// `c` must be NULL or an instance of ours that is not used again afterwards.
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    let ptr = c.cast::<Instance<M>>();
+    if ptr.is_null() {
+        return;
+    }
+    // SAFETY: non-NULL instance pointer (caller's contract); best-effort tag check.
+    if unsafe { (*ptr).tag } != INSTANCE_TAG {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: the pointer came from Box::into_raw in `instantiate` and is freed exactly once;
+        // clearing the tag first makes a second free of the same pointer (usually) a no-op.
+        unsafe {
+            (*ptr).tag = 0;
+            drop(Box::from_raw(ptr));
+        }
+    }));
+}
+
+// ------------------------------------------------------------------ simple lifecycle calls
+
+/// # Safety
+/// `c`: see [`with_instance`]; `categories` NULL or `n` NUL-terminated strings.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    // SAFETY: instance contract forwarded; array contract forwarded.
+    unsafe {
+        with_instance::<M>(c, "fmi2SetDebugLogging", |inst| {
+            let Some(raw) = slice(categories, n) else {
+                return null_argument(inst, "fmi2SetDebugLogging", "categories", n);
+            };
+            let mut names = Vec::with_capacity(n);
+            for &p in raw {
+                match string(p) {
+                    Some(s) => names.push(s.to_string()),
+                    None => {
+                        return inst.fail(fmi2Error, "fmi2SetDebugLogging: a category is NULL or not UTF-8");
+                    }
+                }
+            }
+            inst.set_debug_logging(on != 0, &names)
+        })
+    }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`].
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    tolerance_defined: fmi2Boolean,
+    tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    let tol = (tolerance_defined != 0).then_some(tolerance);
+    let stop = (stop_time_defined != 0).then_some(stop_time);
+    // SAFETY: instance contract forwarded.
+    unsafe {
+        with_instance::<M>(c, "fmi2SetupExperiment", |inst| {
+            inst.setup_experiment(tol, start_time, stop)
+        })
+    }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`].
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: instance contract forwarded.
+    unsafe {
+        with_instance::<M>(c, "fmi2EnterInitializationMode", |i| {
+            i.enter_initialization_mode()
+        })
+    }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`].
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: instance contract forwarded.
+    unsafe { with_instance::<M>(c, "fmi2ExitInitializationMode", |i| i.exit_initialization_mode()) }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`].
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: instance contract forwarded.
+    unsafe { with_instance::<M>(c, "fmi2Terminate", |i| i.terminate()) }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`].
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: instance contract forwarded.
+    unsafe { with_instance::<M>(c, "fmi2Reset", |i| i.reset()) }
+}
+
+// ------------------------------------------------------------------ get / set
+
+macro_rules! getter {
+    ($(#[$doc:meta])* $name:ident, $fname:literal, $t:ty, $method:ident) => {
+        $(#[$doc])*
+        /// # Safety
+        /// `c`: see `with_instance`; `vr` and `value` NULL or arrays of `nvr` elements.
+        pub unsafe fn $name<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut $t) -> fmi2Status {
+            // SAFETY: instance and array contracts forwarded from the caller.
+            unsafe {
+                with_instance::<M>(c, $fname, |inst| {
+                    let Some(vrs) = slice(vr, nvr) else { return null_argument(inst, $fname, "vr", nvr) };
+                    let Some(values) = slice_mut(value, nvr) else { return null_argument(inst, $fname, "value", nvr) };
+                    inst.$method(vrs, values)
+                })
+            }
+        }
+    };
+}
+
+macro_rules! setter {
+    ($name:ident, $fname:literal, $t:ty, $method:ident) => {
+        /// # Safety
+        /// `c`: see `with_instance`; `vr` and `value` NULL or arrays of `nvr` elements.
+        pub unsafe fn $name<M: Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const $t,
+        ) -> fmi2Status {
+            // SAFETY: instance and array contracts forwarded from the caller.
+            unsafe {
+                with_instance::<M>(c, $fname, |inst| {
+                    let Some(vrs) = slice(vr, nvr) else {
+                        return null_argument(inst, $fname, "vr", nvr);
+                    };
+                    let Some(values) = slice(value, nvr) else {
+                        return null_argument(inst, $fname, "value", nvr);
+                    };
+                    inst.$method(vrs, values)
+                })
+            }
+        }
+    };
+}
+
+getter!(get_real, "fmi2GetReal", fmi2Real, get_real);
+getter!(get_integer, "fmi2GetInteger", fmi2Integer, get_integer);
+getter!(get_boolean, "fmi2GetBoolean", fmi2Boolean, get_boolean);
+getter!(get_string, "fmi2GetString", fmi2String, get_string);
+setter!(set_real, "fmi2SetReal", fmi2Real, set_real);
+setter!(set_integer, "fmi2SetInteger", fmi2Integer, set_integer);
+setter!(set_boolean, "fmi2SetBoolean", fmi2Boolean, set_boolean);
+
+/// # Safety
+/// `c`: see [`with_instance`]; `vr` and `value` NULL or arrays of `nvr` elements, each string
+/// NUL-terminated.
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2SetString";
+    // SAFETY: instance and array contracts forwarded from the caller.
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            let Some(vrs) = slice(vr, nvr) else {
+                return null_argument(inst, F, "vr", nvr);
+            };
+            let Some(raw) = slice(value, nvr) else {
+                return null_argument(inst, F, "value", nvr);
+            };
+            let mut values = Vec::with_capacity(nvr);
+            for &p in raw {
+                match string(p) {
+                    Some(s) => values.push(s.to_string()),
+                    None => return inst.fail(fmi2Error, "fmi2SetString: a value is NULL or not UTF-8"),
+                }
+            }
+            inst.set_string(vrs, &values)
+        })
+    }
+}
+
+// ------------------------------------------------------------------ stepping and status
+
+/// # Safety
+/// `c`: see [`with_instance`].
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_prior: fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: instance contract forwarded.
+    unsafe { with_instance::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h)) }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`].
+pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: instance contract forwarded.
+    unsafe {
+        with_instance::<M>(c, "fmi2CancelStep", |inst| {
+            match inst.enter("fmi2CancelStep", allowed::CANCEL_STEP) {
+                Ok(()) => fmi2OK,
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+macro_rules! status_getter {
+    ($name:ident, $fname:literal, $t:ty, $pattern:pat => $convert:expr) => {
+        /// # Safety
+        /// `c`: see `with_instance`; `value` NULL or valid for one write.
+        pub unsafe fn $name<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut $t) -> fmi2Status {
+            // SAFETY: instance and pointer contracts forwarded from the caller.
+            unsafe {
+                with_instance::<M>(c, $fname, |inst| {
+                    if value.is_null() {
+                        return null_argument(inst, $fname, "value", 1);
+                    }
+                    match inst.get_status($fname, kind) {
+                        Ok($pattern) => {
+                            *value = $convert;
+                            fmi2OK
+                        }
+                        Ok(_) => {
+                            let m = format!("{}: status kind {kind} has another type", $fname);
+                            inst.logger.log(fmi2Discard, "logStatusDiscard", &m);
+                            fmi2Discard
+                        }
+                        Err(s) => s,
+                    }
+                })
+            }
+        }
+    };
+}
+
+status_getter!(get_status, "fmi2GetStatus", fmi2Status, StatusValue::Status(s) => s);
+status_getter!(get_real_status, "fmi2GetRealStatus", fmi2Real, StatusValue::Real(t) => t);
+status_getter!(get_boolean_status, "fmi2GetBooleanStatus", fmi2Boolean,
+    StatusValue::Boolean(b) => if b { fmi2True } else { fmi2False });
+
+/// `fmi2GetIntegerStatus` / `fmi2GetStringStatus`: no status kind has these types.
+///
+/// # Safety
+/// `c`: see [`with_instance`].
+pub unsafe fn status_of_unavailable_type<M: Model>(c: fmi2Component, function: &'static str) -> fmi2Status {
+    // SAFETY: instance contract forwarded.
+    unsafe {
+        with_instance::<M>(c, function, |inst| {
+            if let Err(s) = inst.enter(function, allowed::GET_STATUS) {
+                return s;
+            }
+            inst.logger.log(
+                fmi2Discard,
+                "logStatusDiscard",
+                &format!("{function}: no status of this type"),
+            );
+            fmi2Discard
+        })
+    }
+}
+
+/// Functions whose capability flag is false: legal-state check, then `fmi2Error` with a reason.
+///
+/// # Safety
+/// `c`: see [`with_instance`].
+pub unsafe fn unsupported<M: Model>(
+    c: fmi2Component,
+    function: &'static str,
+    mask: crate::lifecycle::StateMask,
+    why: &'static str,
+) -> fmi2Status {
+    // SAFETY: instance contract forwarded.
+    unsafe { with_instance::<M>(c, function, |inst| inst.unsupported(function, mask, why)) }
+}
+
+// ------------------------------------------------------------------ FMU state
+
+/// # Safety
+/// `state` must be NULL or a pointer returned by our `get_fmu_state`/`deserialize_fmu_state`.
+unsafe fn state_box<'a, M: Model>(state: fmi2FMUstate) -> Option<&'a mut StateBox<M>> {
+    let ptr = state.cast::<StateBox<M>>();
+    if ptr.is_null() {
+        return None;
+    }
+    // SAFETY: non-NULL pointer to one of our boxes (caller's contract); best-effort tag check.
+    let b = unsafe { &mut *ptr };
+    (b.tag == STATE_TAG).then_some(b)
+}
+
+/// # Safety
+/// `c`: see [`with_instance`]; `state` NULL or valid for a read and a write.
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2GetFMUstate";
+    // SAFETY: instance and pointer contracts forwarded.
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
+                return s;
+            }
+            if state.is_null() {
+                return null_argument(inst, F, "FMUstate", 1);
+            }
+            if (*state).is_null() {
+                *state = Box::into_raw(inst.new_state_box()).cast();
+                return fmi2OK;
+            }
+            match state_box::<M>(*state) {
+                Some(existing) => {
+                    existing.snapshot = inst.snapshot();
+                    fmi2OK
+                }
+                None => inst.fail(
+                    fmi2Error,
+                    &format!("{F}: *FMUstate is not an FMU state of this FMU"),
+                ),
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`]; `state` NULL or one of our FMU states.
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2SetFMUstate";
+    // SAFETY: instance and pointer contracts forwarded.
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
+                return s;
+            }
+            match state_box::<M>(state) {
+                Some(b) => {
+                    inst.restore(&b.snapshot);
+                    fmi2OK
+                }
+                None => inst.fail(
+                    fmi2Error,
+                    &format!("{F}: FMUstate is NULL or not an FMU state of this FMU"),
+                ),
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`]; `state` NULL or valid for a read and a write.
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2FreeFMUstate";
+    // SAFETY: instance and pointer contracts forwarded.
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
+                return s;
+            }
+            if state.is_null() {
+                return null_argument(inst, F, "FMUstate", 1);
+            }
+            if (*state).is_null() {
+                return fmi2OK;
+            }
+            match state_box::<M>(*state) {
+                Some(b) => {
+                    b.tag = 0;
+                    drop(Box::from_raw(b as *mut StateBox<M>));
+                    *state = ptr::null_mut();
+                    fmi2OK
+                }
+                None => inst.fail(
+                    fmi2Error,
+                    &format!("{F}: *FMUstate is not an FMU state of this FMU"),
+                ),
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`]; `state` one of our states; `size` NULL or valid for a write.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    // SAFETY: instance and pointer contracts forwarded.
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
+                return s;
+            }
+            if size.is_null() {
+                return null_argument(inst, F, "size", 1);
+            }
+            let Some(b) = state_box::<M>(state) else {
+                return inst.fail(
+                    fmi2Error,
+                    &format!("{F}: FMUstate is NULL or not an FMU state of this FMU"),
+                );
+            };
+            match inst.serialize_state(&b.snapshot) {
+                Ok(bytes) => {
+                    *size = bytes.len();
+                    fmi2OK
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`]; `bytes` NULL or valid for `size` writes.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2SerializeFMUstate";
+    // SAFETY: instance and pointer contracts forwarded.
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
+                return s;
+            }
+            let Some(b) = state_box::<M>(state) else {
+                return inst.fail(
+                    fmi2Error,
+                    &format!("{F}: FMUstate is NULL or not an FMU state of this FMU"),
+                );
+            };
+            let data = match inst.serialize_state(&b.snapshot) {
+                Ok(d) => d,
+                Err(s) => return s,
+            };
+            if size < data.len() {
+                let m = format!("{F}: buffer of {size} bytes is too small, {} needed", data.len());
+                return inst.fail(fmi2Error, &m);
+            }
+            let Some(out) = slice_mut(bytes.cast::<u8>(), data.len()) else {
+                return null_argument(inst, F, "serializedState", size);
+            };
+            out.copy_from_slice(&data);
+            fmi2OK
+        })
+    }
+}
+
+/// # Safety
+/// `c`: see [`with_instance`]; `bytes` NULL or `size` readable bytes; `state` NULL or valid for
+/// a read and a write.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    // SAFETY: instance and pointer contracts forwarded.
+    unsafe {
+        with_instance::<M>(c, F, |inst| {
+            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
+                return s;
+            }
+            if state.is_null() {
+                return null_argument(inst, F, "FMUstate", 1);
+            }
+            let Some(data) = slice(bytes.cast::<u8>(), size) else {
+                return null_argument(inst, F, "serializedState", size);
+            };
+            let snapshot = match inst.deserialize_state(data) {
+                Ok(s) => s,
+                Err(s) => return s,
+            };
+            match state_box::<M>(*state) {
+                Some(existing) => existing.snapshot = snapshot,
+                None if (*state).is_null() => {
+                    *state = Box::into_raw(Box::new(StateBox {
+                        tag: STATE_TAG,
+                        snapshot,
+                    }))
+                    .cast();
+                }
+                None => {
+                    return inst.fail(
+                        fmi2Error,
+                        &format!("{F}: *FMUstate is not an FMU state of this FMU"),
+                    );
+                }
+            }
+            fmi2OK
+        })
+    }
+}

@@ -1,0 +1,602 @@
+//! One FMU instance: the FMI 2.0 state machine around a [`Model`], in safe Rust.
+//!
+//! Every public method is one FMI function with its C arguments already turned into slices and
+//! strings by `ffi.rs`. Each checks the state table first ("illegal call sequence"), folds the
+//! result into an `fmi2Status`, logs the reason of any failure, and moves the instance to the
+//! error (or fatal) state when the standard says so.
+
+use std::ffi::CString;
+
+use fmi2_sys::*;
+use model_description::{BaseType, Causality, Initial, ScalarVariable, Variability};
+
+use crate::fmu_state::{self, STATE_TAG, Snapshot, StateBox};
+use crate::lifecycle::{LifecycleState, StateMask, allowed};
+use crate::logging::{Logger, category_of};
+use crate::lookup::VrLookup;
+use crate::model::{Log, Model, ModelError, Severity};
+
+/// First field of every instance, so that a pointer that is not ours is (usually) refused.
+pub const INSTANCE_TAG: u64 = 0x4548_5241_464d_5532; // "2UMFARHE"
+
+/// Relative tolerance when comparing a communication point with the end of the previous step:
+/// masters compute `t0 + k·h` or accumulate `t += h`, which differ by rounding only.
+const TIME_TOLERANCE: f64 = 1e-9;
+
+pub struct Instance<M: Model> {
+    pub(crate) tag: u64,
+    pub(crate) logger: Logger,
+    guid: &'static str,
+    state: LifecycleState,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    last_successful_time: f64,
+    lookup: VrLookup,
+    /// Strings returned by the last `fmi2GetString`, alive until the next call (FMI 2.0 §2.1.7).
+    returned_strings: Vec<CString>,
+    model: M,
+}
+
+type Outcome = Result<fmi2Status, fmi2Status>;
+
+impl<M: Model> Instance<M> {
+    /// `fmi2Instantiate` after the C arguments were checked. Fails with a message for the logger.
+    pub fn new(
+        logger: Logger,
+        fmu_type: fmi2Type,
+        guid_given: &str,
+        guid: &'static str,
+    ) -> Result<Self, String> {
+        if fmu_type != fmi2CoSimulation {
+            return Err(format!(
+                "fmi2Instantiate: fmuType {fmu_type} requested, this FMU only supports Co-Simulation ({fmi2CoSimulation})"
+            ));
+        }
+        if guid_given != guid {
+            return Err(format!(
+                "fmi2Instantiate: GUID {guid_given} does not match this FMU's GUID {guid}: the modelDescription.xml \
+                 and the binary come from different builds"
+            ));
+        }
+        let model = fresh_model::<M>()?;
+        Ok(Self {
+            tag: INSTANCE_TAG,
+            logger,
+            guid,
+            state: LifecycleState::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            last_successful_time: 0.0,
+            lookup: VrLookup::new(M::info()),
+            returned_strings: Vec::new(),
+            model,
+        })
+    }
+
+    pub fn state(&self) -> LifecycleState {
+        self.state
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    // ---------------------------------------------------------------- helpers
+
+    /// The state-table check every function starts with.
+    pub fn enter(&mut self, function: &str, mask: StateMask) -> Result<(), fmi2Status> {
+        if mask.allows(self.state) {
+            return Ok(());
+        }
+        let message = format!(
+            "{function}: illegal call sequence: not allowed in state '{}'",
+            self.state.name()
+        );
+        Err(self.fail(fmi2Error, &message))
+    }
+
+    /// Logs `message` with `status` and applies the state change the standard implies.
+    pub fn fail(&mut self, status: fmi2Status, message: &str) -> fmi2Status {
+        self.logger.log(status, category_of(status), message);
+        match status {
+            fmi2Error if self.state != LifecycleState::Fatal => self.state = LifecycleState::Error,
+            fmi2Fatal => self.state = LifecycleState::Fatal,
+            _ => {}
+        }
+        status
+    }
+
+    fn model_failure(&mut self, function: &str, error: ModelError) -> fmi2Status {
+        let status = match error.severity {
+            Severity::Discard => fmi2Discard,
+            Severity::Error => fmi2Error,
+            Severity::Fatal => fmi2Fatal,
+        };
+        self.fail(status, &format!("{function}: {}", error.message))
+    }
+
+    /// Forwards the model's messages; the status is Warning if any was a warning.
+    fn flush(&self, log: Log) -> fmi2Status {
+        let mut status = fmi2OK;
+        for entry in log.entries {
+            if entry.warning {
+                status = fmi2Warning;
+                self.logger.log(fmi2Warning, "logStatusWarning", &entry.message);
+            } else {
+                self.logger.log(fmi2OK, "logEvents", &entry.message);
+            }
+        }
+        status
+    }
+
+    fn trace(&self, message: impl FnOnce() -> String) {
+        if self.logger.is_enabled("logAll") {
+            self.logger.log(fmi2OK, "logAll", &message());
+        }
+    }
+
+    fn variable(
+        &mut self,
+        function: &str,
+        vr: u32,
+        base: BaseType,
+    ) -> Result<&'static ScalarVariable, fmi2Status> {
+        match self.lookup.find(vr, base) {
+            Some(v) => Ok(v),
+            None => {
+                let other = [
+                    BaseType::Real,
+                    BaseType::Integer,
+                    BaseType::Boolean,
+                    BaseType::String,
+                ]
+                .into_iter()
+                .find_map(|b| self.lookup.find(vr, b));
+                let message = match other {
+                    Some(v) => format!(
+                        "{function}: value reference {vr} is '{}', a {:?} variable, not {base:?}",
+                        v.name,
+                        v.base_type()
+                    ),
+                    None => format!("{function}: no {base:?} variable has value reference {vr}"),
+                };
+                Err(self.fail(fmi2Error, &message))
+            }
+        }
+    }
+
+    /// May this variable be set in the current state? (FMI 2.0 §2.2.7 / §4.2.4.)
+    fn check_settable(&mut self, function: &str, var: &ScalarVariable) -> Result<(), fmi2Status> {
+        let why_not = match (var.causality, var.variability) {
+            (_, Variability::Constant) => Some("it is a constant"),
+            (Causality::Output, _) => Some("it is an output"),
+            (Causality::CalculatedParameter, _) => Some("it is a calculated parameter"),
+            (Causality::Local, _) => Some("it is a local variable"),
+            (Causality::Independent, _) => Some("it is the independent variable"),
+            (Causality::Input, _) => None,
+            (Causality::Parameter, variability) => match self.state {
+                LifecycleState::Instantiated => {
+                    (!matches!(var.initial, Some(Initial::Exact) | Some(Initial::Approx) | None))
+                        .then_some("its initial value is calculated")
+                }
+                LifecycleState::InitializationMode => (!matches!(var.initial, Some(Initial::Exact) | None))
+                    .then_some("its initial is not exact"),
+                _ => (variability != Variability::Tunable)
+                    .then_some("it is a non-tunable parameter and initialisation is over"),
+            },
+        };
+        match why_not {
+            None => Ok(()),
+            Some(reason) => {
+                let message = format!("{function}: cannot set '{}' now: {reason}", var.name);
+                Err(self.fail(fmi2Error, &message))
+            }
+        }
+    }
+
+    fn finish(&self, outcome: Outcome) -> fmi2Status {
+        match outcome {
+            Ok(s) | Err(s) => s,
+        }
+    }
+
+    // ---------------------------------------------------------------- common API
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> fmi2Status {
+        if let Err(s) = self.enter("fmi2SetDebugLogging", allowed::SET_DEBUG_LOGGING) {
+            return s;
+        }
+        let unknown = self.logger.set_debug_logging(on, categories);
+        if unknown.is_empty() {
+            return fmi2OK;
+        }
+        self.logger.log(
+            fmi2Warning,
+            "logStatusWarning",
+            &format!(
+                "fmi2SetDebugLogging: unknown log categories ignored: {}",
+                unknown.join(", ")
+            ),
+        );
+        fmi2Warning
+    }
+
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> fmi2Status {
+        let outcome = (|| {
+            self.enter("fmi2SetupExperiment", allowed::SETUP_EXPERIMENT)?;
+            if !start.is_finite() {
+                return Err(self.fail(
+                    fmi2Error,
+                    &format!("fmi2SetupExperiment: startTime {start} is not finite"),
+                ));
+            }
+            if let Some(stop) = stop
+                && !(stop.is_finite() && stop >= start)
+            {
+                let m =
+                    format!("fmi2SetupExperiment: stopTime {stop} must be finite and >= startTime {start}");
+                return Err(self.fail(fmi2Error, &m));
+            }
+            if let Some(tol) = tolerance
+                && !(tol.is_finite() && tol > 0.0)
+            {
+                let m = format!("fmi2SetupExperiment: tolerance {tol} must be a positive number");
+                return Err(self.fail(fmi2Error, &m));
+            }
+            if let Err(e) = self.model.setup_experiment(start, stop, tolerance) {
+                return Err(self.model_failure("fmi2SetupExperiment", e));
+            }
+            self.start_time = start;
+            self.time = start;
+            self.last_successful_time = start;
+            self.stop_time = stop;
+            Ok(fmi2OK)
+        })();
+        self.finish(outcome)
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> fmi2Status {
+        if let Err(s) = self.enter("fmi2EnterInitializationMode", allowed::ENTER_INITIALIZATION_MODE) {
+            return s;
+        }
+        self.state = LifecycleState::InitializationMode;
+        self.logger
+            .log(fmi2OK, "logEvents", "entered initialization mode");
+        fmi2OK
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> fmi2Status {
+        if let Err(s) = self.enter("fmi2ExitInitializationMode", allowed::EXIT_INITIALIZATION_MODE) {
+            return s;
+        }
+        let mut log = Log::default();
+        match self.model.exit_initialization(&mut log) {
+            Ok(()) => {
+                let status = self.flush(log);
+                self.state = LifecycleState::StepComplete;
+                self.logger
+                    .log(fmi2OK, "logEvents", &format!("initialised at t = {}", self.time));
+                status
+            }
+            Err(e) => {
+                self.flush(log);
+                self.model_failure("fmi2ExitInitializationMode", e)
+            }
+        }
+    }
+
+    pub fn terminate(&mut self) -> fmi2Status {
+        if let Err(s) = self.enter("fmi2Terminate", allowed::TERMINATE) {
+            return s;
+        }
+        self.state = LifecycleState::Terminated;
+        self.logger
+            .log(fmi2OK, "logEvents", &format!("terminated at t = {}", self.time));
+        fmi2OK
+    }
+
+    pub fn reset(&mut self) -> fmi2Status {
+        if let Err(s) = self.enter("fmi2Reset", allowed::RESET) {
+            return s;
+        }
+        match fresh_model::<M>() {
+            Ok(model) => {
+                self.model = model;
+                self.state = LifecycleState::Instantiated;
+                self.time = 0.0;
+                self.start_time = 0.0;
+                self.stop_time = None;
+                self.last_successful_time = 0.0;
+                self.returned_strings.clear();
+                self.logger
+                    .log(fmi2OK, "logEvents", "reset to the just-instantiated state");
+                fmi2OK
+            }
+            Err(message) => self.fail(fmi2Fatal, &format!("fmi2Reset: {message}")),
+        }
+    }
+
+    // ---------------------------------------------------------------- get / set
+
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> fmi2Status {
+        self.get_with("fmi2GetReal", BaseType::Real, vrs, values, |m, vr| m.get_real(vr))
+    }
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> fmi2Status {
+        self.get_with("fmi2GetInteger", BaseType::Integer, vrs, values, |m, vr| {
+            m.get_integer(vr)
+        })
+    }
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [fmi2Boolean]) -> fmi2Status {
+        self.get_with("fmi2GetBoolean", BaseType::Boolean, vrs, values, |m, vr| {
+            m.get_boolean(vr).map(|b| if b { fmi2True } else { fmi2False })
+        })
+    }
+
+    /// `fmi2GetString`: the returned pointers stay valid until the next `fmi2GetString` call,
+    /// or until the instance is freed.
+    pub fn get_string(&mut self, vrs: &[u32], values: &mut [fmi2String]) -> fmi2Status {
+        let mut strings = Vec::with_capacity(vrs.len());
+        let outcome = (|| {
+            self.enter("fmi2GetString", allowed::GET)?;
+            for &vr in vrs {
+                self.variable("fmi2GetString", vr, BaseType::String)?;
+                match self.model.get_string(vr) {
+                    Ok(s) => strings.push(crate::logging::to_cstring(&s)),
+                    Err(e) => return Err(self.model_failure("fmi2GetString", e)),
+                }
+            }
+            Ok(fmi2OK)
+        })();
+        if outcome.is_ok() {
+            for (slot, s) in values.iter_mut().zip(&strings) {
+                *slot = s.as_ptr();
+            }
+            self.returned_strings = strings;
+        }
+        self.finish(outcome)
+    }
+
+    fn get_with<T: Copy>(
+        &mut self,
+        function: &str,
+        base: BaseType,
+        vrs: &[u32],
+        values: &mut [T],
+        get: impl Fn(&M, u32) -> Result<T, ModelError>,
+    ) -> fmi2Status {
+        if let Err(s) = self.enter(function, allowed::GET) {
+            return s;
+        }
+        for (&vr, slot) in vrs.iter().zip(values.iter_mut()) {
+            if let Err(s) = self.variable(function, vr, base) {
+                return s;
+            }
+            match get(&self.model, vr) {
+                Ok(v) => *slot = v,
+                Err(e) => return self.model_failure(function, e),
+            }
+        }
+        fmi2OK
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
+        self.set_with("fmi2SetReal", BaseType::Real, vrs, values, |m, vr, v| {
+            m.set_real(vr, v)
+        })
+    }
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> fmi2Status {
+        self.set_with("fmi2SetInteger", BaseType::Integer, vrs, values, |m, vr, v| {
+            m.set_integer(vr, v)
+        })
+    }
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> fmi2Status {
+        self.set_with("fmi2SetBoolean", BaseType::Boolean, vrs, values, |m, vr, v| {
+            m.set_boolean(vr, v != 0)
+        })
+    }
+    pub fn set_string(&mut self, vrs: &[u32], values: &[String]) -> fmi2Status {
+        let values: Vec<&String> = values.iter().collect();
+        let values = values.as_slice();
+        self.set_with(
+            "fmi2SetString",
+            BaseType::String,
+            vrs,
+            values,
+            |m: &mut M, vr, v: &String| m.set_string(vr, v),
+        )
+    }
+
+    fn set_with<T>(
+        &mut self,
+        function: &str,
+        base: BaseType,
+        vrs: &[u32],
+        values: &[T],
+        set: impl Fn(&mut M, u32, T) -> Result<(), ModelError>,
+    ) -> fmi2Status
+    where
+        T: Clone + std::fmt::Debug,
+    {
+        if let Err(s) = self.enter(function, allowed::SET) {
+            return s;
+        }
+        for (&vr, value) in vrs.iter().zip(values) {
+            let var = match self.variable(function, vr, base) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if let Err(s) = self.check_settable(function, var) {
+                return s;
+            }
+            self.trace(|| format!("{function}: {} = {value:?}", var.name));
+            if let Err(e) = set(&mut self.model, vr, value.clone()) {
+                return self.model_failure(function, e);
+            }
+        }
+        fmi2OK
+    }
+
+    // ---------------------------------------------------------------- stepping
+
+    pub fn do_step(&mut self, t: f64, h: f64) -> fmi2Status {
+        let outcome = (|| {
+            self.enter("fmi2DoStep", allowed::DO_STEP)?;
+            if !(h.is_finite() && h > 0.0) {
+                let m = format!("fmi2DoStep: communicationStepSize {h} must be a positive finite number");
+                return Err(self.fail(fmi2Error, &m));
+            }
+            let tolerance = TIME_TOLERANCE * self.time.abs().max(h).max(1.0);
+            if !t.is_finite() || (t - self.time).abs() > tolerance {
+                let m = format!(
+                    "fmi2DoStep: currentCommunicationPoint {t} does not match the end of the previous step {} \
+                     (FMU state not restored?)",
+                    self.time
+                );
+                return Err(self.fail(fmi2Error, &m));
+            }
+            if let Some(stop) = self.stop_time
+                && t + h > stop + tolerance
+            {
+                let m = format!("fmi2DoStep: step to {} goes beyond the stopTime {stop}", t + h);
+                return Err(self.fail(fmi2Error, &m));
+            }
+            let mut log = Log::default();
+            let result = self.model.do_step(t, h, &mut log);
+            let status = self.flush(log);
+            if let Err(e) = result {
+                if e.severity == Severity::Discard {
+                    self.state = LifecycleState::StepFailed;
+                    self.last_successful_time = t;
+                }
+                return Err(self.model_failure("fmi2DoStep", e));
+            }
+            self.time = t + h;
+            self.last_successful_time = self.time;
+            self.check_outputs_finite()?;
+            Ok(status)
+        })();
+        self.finish(outcome)
+    }
+
+    /// A step never returns OK with non-finite outputs: that would propagate silently into the master.
+    fn check_outputs_finite(&mut self) -> Result<(), fmi2Status> {
+        for var in M::info().variables {
+            if var.causality != Causality::Output || var.base_type() != BaseType::Real {
+                continue;
+            }
+            match self.model.get_real(var.value_reference) {
+                Ok(v) if v.is_finite() => {}
+                Ok(v) => {
+                    let m = format!("fmi2DoStep: output '{}' is {v} at t = {}", var.name, self.time);
+                    return Err(self.fail(fmi2Error, &m));
+                }
+                Err(e) => return Err(self.model_failure("fmi2DoStep", e)),
+            }
+        }
+        Ok(())
+    }
+
+    pub fn get_status(&mut self, function: &str, kind: fmi2StatusKind) -> Result<StatusValue, fmi2Status> {
+        self.enter(function, allowed::GET_STATUS)?;
+        match kind {
+            fmi2LastSuccessfulTime => Ok(StatusValue::Real(self.last_successful_time)),
+            fmi2Terminated => Ok(StatusValue::Boolean(false)),
+            fmi2DoStepStatus => Ok(StatusValue::Status(match self.state {
+                LifecycleState::StepFailed => fmi2Discard,
+                _ => fmi2OK,
+            })),
+            _ => {
+                let m = format!("{function}: status kind {kind} is not provided (fmi2DoStep is synchronous)");
+                self.logger.log(fmi2Discard, "logStatusDiscard", &m);
+                Err(fmi2Discard)
+            }
+        }
+    }
+
+    // ---------------------------------------------------------------- FMU state
+
+    pub fn snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            state: self.state,
+            time: self.time,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            last_successful_time: self.last_successful_time,
+            model: self.model.clone(),
+        }
+    }
+
+    pub fn restore(&mut self, snapshot: &Snapshot<M>) {
+        self.state = snapshot.state;
+        self.time = snapshot.time;
+        self.start_time = snapshot.start_time;
+        self.stop_time = snapshot.stop_time;
+        self.last_successful_time = snapshot.last_successful_time;
+        self.model = snapshot.model.clone();
+    }
+
+    pub fn new_state_box(&self) -> Box<StateBox<M>> {
+        Box::new(StateBox {
+            tag: STATE_TAG,
+            snapshot: self.snapshot(),
+        })
+    }
+
+    pub fn serialize_state(&mut self, snapshot: &Snapshot<M>) -> Result<Vec<u8>, fmi2Status> {
+        fmu_state::serialize(snapshot, self.guid)
+            .map_err(|m| self.fail(fmi2Error, &format!("fmi2SerializeFMUstate: {m}")))
+    }
+
+    pub fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, fmi2Status> {
+        fmu_state::deserialize::<M>(bytes, self.guid)
+            .map_err(|m| self.fail(fmi2Error, &format!("fmi2DeSerializeFMUstate: {m}")))
+    }
+
+    pub fn unsupported(&mut self, function: &str, mask: StateMask, why: &str) -> fmi2Status {
+        if let Err(s) = self.enter(function, mask) {
+            return s;
+        }
+        self.fail(
+            fmi2Error,
+            &format!("{function}: not supported by this FMU ({why})"),
+        )
+    }
+}
+
+/// Values returned by the `fmi2Get*Status` family.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StatusValue {
+    Status(fmi2Status),
+    Real(f64),
+    Boolean(bool),
+}
+
+/// A new model with every parameter and input at the table's start value.
+fn fresh_model<M: Model>() -> Result<M, String> {
+    let mut model = M::new();
+    for var in M::info().variables {
+        if !matches!(var.causality, Causality::Parameter | Causality::Input)
+            || var.variability == Variability::Constant
+        {
+            continue;
+        }
+        use model_description::VarType::*;
+        let result = match var.var_type {
+            Real { start: Some(v), .. } => model.set_real(var.value_reference, v),
+            Integer { start: Some(v), .. } | Enumeration { start: Some(v), .. } => {
+                model.set_integer(var.value_reference, v)
+            }
+            Boolean { start: Some(v) } => model.set_boolean(var.value_reference, v),
+            String { start: Some(v) } => model.set_string(var.value_reference, v),
+            _ => Ok(()),
+        };
+        result.map_err(|e| {
+            format!(
+                "start value of '{}' rejected by the model: {}",
+                var.name, e.message
+            )
+        })?;
+    }
+    Ok(model)
+}
