@@ -1,0 +1,233 @@
+//! The observer gain M of the discrete current estimator (SPEC §3.3), computed from α0, λ, Ts.
+//!
+//! **Pole placement.** The continuous design puts the error poles at the roots p_i of
+//! p⁴ + λ1·α0·p³ + λ2·α0²·p² + λ3·α0³·p + λ4·α0⁴ (all at −α0 for λ = (4, 6, 4, 1)). Their discrete
+//! image is z_i = e^{p_i·Ts}. The desired discrete polynomial Π(z − z_i) is computed without
+//! root finding as the characteristic polynomial of e^{A_c·Ts}, A_c being the companion matrix
+//! of the continuous polynomial (its eigenvalues are exactly the e^{p_i·Ts}); this is exact for
+//! repeated roots too, and with the default λ gives (z − e^{−α0·Ts})⁴.
+//!
+//! **Gain.** The error of the current estimator evolves as e_k = (I − M·C)·Φ·e_{k−1} = (Φ − M·CΦ)·e_{k−1}:
+//! an observer of the pair (Φ, CΦ). Ackermann's formula for that pair gives
+//! M = α_d(Φ)·O⁻¹·[0 0 0 1]ᵀ with O = [CΦ; CΦ²; CΦ³; CΦ⁴]. The computation runs in the
+//! scaled coordinates ζ̃_i = Ts^{i−1}·ζ_i, where Φ̃ has the entries 1, 1, ½, ⅙ independent of Ts and
+//! everything is of order one; then M_i = M̃_i / Ts^{i−1}.
+
+use crate::linalg::{self, Mat};
+
+/// Coefficients [c0, c1, c2, c3] of the continuous polynomial in σ = p/α0:
+/// σ⁴ + λ1σ³ + λ2σ² + λ3σ + λ4 — validated to be Hurwitz (Routh–Hurwitz for a quartic).
+pub fn validate_lambda(lambda: &[f64; 4]) -> Result<(), String> {
+    for (i, l) in lambda.iter().enumerate() {
+        if !(l.is_finite() && *l > 0.0) {
+            return Err(format!("lambda{} = {l}: must be finite and > 0", i + 1));
+        }
+    }
+    let [a1, a2, a3, a4] = *lambda;
+    if a1 * a2 - a3 <= 0.0 || a1 * a2 * a3 - a3 * a3 - a1 * a1 * a4 <= 0.0 {
+        return Err(format!(
+            "lambda = ({a1}, {a2}, {a3}, {a4}): p^4 + lambda1 p^3 + lambda2 p^2 + lambda3 p + lambda4 \
+             is not Hurwitz (observer error poles in the right half plane)"
+        ));
+    }
+    Ok(())
+}
+
+/// Φ̃: the exact transition of the chain of four integrators over one sample, scaled coordinates.
+pub fn scaled_transition() -> Mat<4> {
+    [
+        [1.0, 1.0, 0.5, 1.0 / 6.0],
+        [0.0, 1.0, 1.0, 0.5],
+        [0.0, 0.0, 1.0, 1.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+/// Φ in physical coordinates: entries Ts^j/j! above the diagonal.
+pub fn transition(ts: f64) -> Mat<4> {
+    let mut phi = linalg::identity::<4>();
+    for i in 0..4 {
+        for j in i + 1..4 {
+            let n = j - i;
+            phi[i][j] = ts.powi(n as i32) / (1..=n).product::<usize>() as f64;
+        }
+    }
+    phi
+}
+
+/// The desired discrete characteristic polynomial [d0, d1, d2, d3] (z⁴ + d3z³ + d2z² + d1z + d0)
+/// whose roots are e^{p_i·Ts}.
+pub fn discrete_poly(alpha0: f64, lambda: &[f64; 4], ts: f64) -> [f64; 4] {
+    // Companion matrix of σ⁴ + λ1σ³ + λ2σ² + λ3σ + λ4, times α0·Ts: eigenvalues p_i·Ts.
+    let h = alpha0 * ts;
+    let mut a: Mat<4> = [[0.0; 4]; 4];
+    for i in 0..3 {
+        a[i][i + 1] = h;
+    }
+    a[3] = [-lambda[3] * h, -lambda[2] * h, -lambda[1] * h, -lambda[0] * h];
+    linalg::char_poly(&linalg::expm(&a))
+}
+
+/// M̃ in scaled coordinates from the desired discrete polynomial (Ackermann's formula).
+pub fn scaled_gain(desired: &[f64; 4]) -> Result<[f64; 4], String> {
+    let phi = scaled_transition();
+    let mut obs: Mat<4> = [[0.0; 4]; 4];
+    let mut power = phi;
+    for row in obs.iter_mut() {
+        // C·Φ^k is the first row of Φ^k.
+        *row = power[0];
+        power = linalg::mul(&power, &phi);
+    }
+    let x = linalg::solve(&obs, &[0.0, 0.0, 0.0, 1.0])
+        .ok_or_else(|| "EHGO gain: observability matrix is singular".to_string())?;
+    Ok(linalg::mul_vec(&linalg::poly_of_matrix(desired, &phi), &x))
+}
+
+/// The observer gain M (physical units: [1, 1/s, 1/s², 1/s³]) for α0 [1/s], λ and Ts [s].
+pub fn observer_gain(alpha0: f64, lambda: &[f64; 4], ts: f64) -> Result<[f64; 4], String> {
+    if !(alpha0.is_finite() && alpha0 > 0.0) {
+        return Err(format!("alpha0 = {alpha0}: must be finite and > 0"));
+    }
+    if !(ts.is_finite() && ts > 0.0) {
+        return Err(format!("Ts = {ts}: must be finite and > 0"));
+    }
+    validate_lambda(lambda)?;
+    let m = scaled_gain(&discrete_poly(alpha0, lambda, ts))?;
+    let gain = [m[0], m[1] / ts, m[2] / (ts * ts), m[3] / (ts * ts * ts)];
+    if gain.iter().any(|g| !g.is_finite()) {
+        return Err(format!(
+            "EHGO gain for alpha0 = {alpha0}, Ts = {ts} is not finite"
+        ));
+    }
+    Ok(gain)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DEFAULT_LAMBDA: [f64; 4] = [4.0, 6.0, 4.0, 1.0];
+
+    /// (I − M·C)·Φ in physical coordinates.
+    fn error_matrix(m: &[f64; 4], ts: f64) -> Mat<4> {
+        let phi = transition(ts);
+        let mut imc = linalg::identity::<4>();
+        for (row, mi) in imc.iter_mut().zip(m) {
+            row[0] -= mi;
+        }
+        linalg::mul(&imc, &phi)
+    }
+
+    /// Coefficients of (z − p)⁴ = z⁴ − 4p z³ + 6p² z² − 4p³ z + p⁴.
+    fn quadruple(p: f64) -> [f64; 4] {
+        [p.powi(4), -4.0 * p.powi(3), 6.0 * p * p, -4.0 * p]
+    }
+
+    #[test]
+    fn first_gain_entry_is_0_959_for_the_simulation_design() {
+        let m = observer_gain(80.0, &DEFAULT_LAMBDA, 0.01).unwrap();
+        // det((I − MC)Φ) = 1 − M1 = e^{−4·α0·Ts}.
+        assert!((m[0] - 0.959).abs() < 5e-4, "{m:?}");
+        assert!((m[0] - (1.0 - (-3.2f64).exp())).abs() < 1e-12, "{m:?}");
+    }
+
+    #[test]
+    fn error_poles_are_at_exp_minus_alpha0_ts_four_fold() {
+        for &alpha0 in &[10.0, 70.0, 80.0, 150.0, 400.0] {
+            for &ts in &[0.001, 0.005, 0.01, 0.02] {
+                let m = observer_gain(alpha0, &DEFAULT_LAMBDA, ts).unwrap();
+                let a = error_matrix(&m, ts);
+                let z = (-alpha0 * ts).exp();
+                let got = linalg::char_poly(&a);
+                for (g, e) in got.iter().zip(quadruple(z)) {
+                    assert!((g - e).abs() < 1e-9, "alpha0={alpha0} ts={ts}: {got:?}");
+                }
+                // (A − zI)⁴ = 0 in the scaled coordinates (every eigenvalue is z, index 4).
+                let mut scaled = a;
+                for i in 0..4 {
+                    for j in 0..4 {
+                        scaled[i][j] *= ts.powi(i as i32 - j as i32);
+                    }
+                }
+                let mut shifted = scaled;
+                for (i, row) in shifted.iter_mut().enumerate() {
+                    row[i] -= z;
+                }
+                let s2 = linalg::mul(&shifted, &shifted);
+                let s4 = linalg::mul(&s2, &s2);
+                assert!(linalg::norm_inf(&s4) < 1e-9, "alpha0={alpha0} ts={ts}");
+            }
+        }
+    }
+
+    #[test]
+    fn non_default_lambda_maps_continuous_roots_through_the_exponential() {
+        // λ = (6, 13, 12, 4) is (σ + 1)²(σ + 2)²: roots −α0 (twice) and −2α0 (twice).
+        let (alpha0, ts) = (50.0, 0.01);
+        let m = observer_gain(alpha0, &[6.0, 13.0, 12.0, 4.0], ts).unwrap();
+        let (z1, z2) = ((-alpha0 * ts).exp(), (-2.0 * alpha0 * ts).exp());
+        // (z − z1)²(z − z2)² = (z² − 2 z1 z + z1²)(z² − 2 z2 z + z2²)
+        let (a, b) = ([z1 * z1, -2.0 * z1, 1.0], [z2 * z2, -2.0 * z2, 1.0]);
+        let mut expect = [0.0; 5];
+        for i in 0..3 {
+            for j in 0..3 {
+                expect[i + j] += a[i] * b[j];
+            }
+        }
+        let got = linalg::char_poly(&error_matrix(&m, ts));
+        for k in 0..4 {
+            assert!((got[k] - expect[k]).abs() < 1e-9, "{got:?} vs {expect:?}");
+        }
+    }
+
+    #[test]
+    fn complex_continuous_roots_give_a_real_stable_design() {
+        // λ = (2.6131, 3.4142, 2.6131, 1): the 4th-order Butterworth polynomial.
+        let (alpha0, ts) = (60.0, 0.01);
+        let lambda = [
+            2.613_125_929_752_753,
+            3.414_213_562_373_095,
+            2.613_125_929_752_753,
+            1.0,
+        ];
+        let m = observer_gain(alpha0, &lambda, ts).unwrap();
+        let got = linalg::char_poly(&error_matrix(&m, ts));
+        // Product of the roots e^{Σp_i·Ts} = e^{−λ1·α0·Ts}.
+        assert!((got[0] - (-lambda[0] * alpha0 * ts).exp()).abs() < 1e-12);
+        // Sum of the roots: 2·e^{−0.9239h}cos(0.3827h) + 2·e^{−0.3827h}cos(0.9239h), h = α0·Ts.
+        let h = alpha0 * ts;
+        let (c1, s1) = (0.923_879_532_511_286_7, 0.382_683_432_365_089_8);
+        let sum = 2.0 * (-c1 * h).exp() * (s1 * h).cos() + 2.0 * (-s1 * h).exp() * (c1 * h).cos();
+        assert!((got[3] + sum).abs() < 1e-12, "{} vs {}", got[3], -sum);
+    }
+
+    #[test]
+    fn bad_designs_are_rejected_naming_the_parameter() {
+        assert!(
+            observer_gain(0.0, &DEFAULT_LAMBDA, 0.01)
+                .unwrap_err()
+                .contains("alpha0")
+        );
+        assert!(
+            observer_gain(-5.0, &DEFAULT_LAMBDA, 0.01)
+                .unwrap_err()
+                .contains("alpha0")
+        );
+        assert!(
+            observer_gain(80.0, &DEFAULT_LAMBDA, 0.0)
+                .unwrap_err()
+                .contains("Ts")
+        );
+        assert!(
+            observer_gain(80.0, &[4.0, 6.0, -4.0, 1.0], 0.01)
+                .unwrap_err()
+                .contains("lambda3")
+        );
+        // (1, 1, 1, 1): a1·a2 − a3 = 0, on the stability boundary.
+        assert!(
+            observer_gain(80.0, &[1.0, 1.0, 1.0, 1.0], 0.01)
+                .unwrap_err()
+                .contains("Hurwitz")
+        );
+    }
+}
