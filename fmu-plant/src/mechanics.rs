@@ -1,0 +1,127 @@
+//! The mechanical side of SPEC §1.1: vane torque, viscous and regularised Coulomb friction,
+//! gravity payload through a drum, optional payload inertia, and the end stops.
+
+use crate::params::PlantParams;
+
+/// Standard gravity [m/s²], used to turn the payload force into a mass for `payload_inertia`.
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// Payload torque `T_L = F·r` [N·m]; it opposes positive θ.
+#[inline]
+pub fn load_torque(payload_force: f64, p: &PlantParams) -> f64 {
+    payload_force * p.r
+}
+
+/// Effective inertia `J + (|F|/g)·r²` with `payload_inertia`, else `J` [kg·m²].
+/// The mass of a payload is |F|/g whichever way the rig pulls, so a negative force does not
+/// reduce the inertia (SPEC writes F/g for the usual F ≥ 0).
+#[inline]
+pub fn effective_inertia(payload_force: f64, p: &PlantParams) -> f64 {
+    if p.payload_inertia {
+        p.j + payload_force.abs() / STANDARD_GRAVITY * p.r * p.r
+    } else {
+        p.j
+    }
+}
+
+/// Penetration of an end stop: `θ − θ_max` beyond +θ_max, `θ + θ_max` beyond −θ_max, else 0.
+#[inline]
+fn penetration(theta: f64, p: &PlantParams) -> Option<f64> {
+    if theta > p.theta_max {
+        Some(theta - p.theta_max)
+    } else if theta < -p.theta_max {
+        Some(theta + p.theta_max)
+    } else {
+        None
+    }
+}
+
+/// End-stop torque `−k_es·(θ ∓ θ_max) − c_es·ω` beyond ±θ_max, zero inside the stroke [N·m].
+#[inline]
+pub fn end_stop_torque(theta: f64, omega: f64, p: &PlantParams) -> f64 {
+    match penetration(theta, p) {
+        Some(x) => -p.k_es * x - p.c_es * omega,
+        None => 0.0,
+    }
+}
+
+/// Time derivative of the end-stop torque for angular acceleration `alpha`.
+#[inline]
+pub fn end_stop_torque_rate(theta: f64, omega: f64, alpha: f64, p: &PlantParams) -> f64 {
+    match penetration(theta, p) {
+        Some(_) => -p.k_es * omega - p.c_es * alpha,
+        None => 0.0,
+    }
+}
+
+/// Friction torque `B·ω + T_c·tanh(ω/v_c)` (opposes motion) [N·m].
+#[inline]
+pub fn friction_torque(omega: f64, p: &PlantParams) -> f64 {
+    let coulomb = if p.t_c == 0.0 {
+        0.0
+    } else {
+        p.t_c * (omega / p.v_c).tanh()
+    };
+    p.b * omega + coulomb
+}
+
+/// d(friction)/dω: `B + T_c·(1 − tanh²(ω/v_c))/v_c`.
+#[inline]
+pub fn friction_slope(omega: f64, p: &PlantParams) -> f64 {
+    let coulomb = if p.t_c == 0.0 {
+        0.0
+    } else {
+        let t = (omega / p.v_c).tanh();
+        p.t_c * (1.0 - t * t) / p.v_c
+    };
+    p.b + coulomb
+}
+
+/// Net torque on the shaft [N·m]: vane torque minus friction and payload, plus end stops.
+#[inline]
+pub fn net_torque(theta: f64, omega: f64, p1: f64, p2: f64, t_load: f64, p: &PlantParams) -> f64 {
+    p.d_r * (p1 - p2) - friction_torque(omega, p) - t_load + end_stop_torque(theta, omega, p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn end_stops_push_back_and_damp() {
+        let p = PlantParams::default();
+        assert_eq!(end_stop_torque(0.0, 5.0, &p), 0.0);
+        assert_eq!(end_stop_torque(p.theta_max, 5.0, &p), 0.0);
+        let t = end_stop_torque(p.theta_max + 1e-3, 0.0, &p);
+        assert!((t + p.k_es * 1e-3).abs() < 1e-6);
+        let t = end_stop_torque(-p.theta_max - 1e-3, 2.0, &p);
+        assert!((t - (p.k_es * 1e-3 - p.c_es * 2.0)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn friction_slope_matches_finite_difference() {
+        let p = PlantParams {
+            t_c: 1.0,
+            ..PlantParams::default()
+        };
+        for w in [-0.01, -1e-3, 0.0, 5e-4, 0.3] {
+            let d = 1e-7;
+            let fd = (friction_torque(w + d, &p) - friction_torque(w - d, &p)) / (2.0 * d);
+            assert!(
+                (fd - friction_slope(w, &p)).abs() < 1e-4 * fd.abs().max(1.0),
+                "ω = {w}"
+            );
+        }
+    }
+
+    #[test]
+    fn payload_inertia_adds_the_mass_on_the_drum() {
+        let mut p = PlantParams::default();
+        assert_eq!(effective_inertia(1000.0, &p), p.j);
+        p.payload_inertia = true;
+        let m = 1000.0 / STANDARD_GRAVITY;
+        assert!((effective_inertia(1000.0, &p) - (p.j + m * 0.02 * 0.02)).abs() < 1e-12);
+        assert_eq!(effective_inertia(-1000.0, &p), effective_inertia(1000.0, &p));
+        assert_eq!(load_torque(50.0, &p), 1.0);
+    }
+}

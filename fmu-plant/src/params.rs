@@ -1,0 +1,383 @@
+//! Plant parameters (SPEC §1.4), their defaults and their validation.
+//!
+//! Field names are the snake-case forms of the FMU parameter names; validation messages use the
+//! FMU names (`V01`, `D_R`, ...) because that is what a user of the FMU sets.
+
+use serde::{Deserialize, Serialize};
+
+/// Every parameter of the plant, in SI units. `Default` gives the values of SPEC §1.4 (and §2/§3.1
+/// for the nominal model used by `zeta4`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlantParams {
+    /// Pump displacement `D_p` [m³/rad].
+    pub d_p: f64,
+    /// Actuator displacement `D_R` [m³/rad].
+    pub d_r: f64,
+    /// Load inertia `J` [kg·m²].
+    pub j: f64,
+    /// Effective bulk modulus `beta_e` [Pa].
+    pub beta_e: f64,
+    /// Lumped cross-port leakage coefficient `k_lk` [m³/(s·Pa)].
+    pub k_lk: f64,
+    /// Viscous friction `B` [N·m·s/rad].
+    pub b: f64,
+    /// Coulomb friction `T_c` [N·m].
+    pub t_c: f64,
+    /// Velocity scale of the tanh regularisation of Coulomb friction `v_c` [rad/s].
+    pub v_c: f64,
+    /// Payload drum radius `r` [m].
+    pub r: f64,
+    /// Chamber 1 volume at θ = 0 `V01` [m³].
+    pub v01: f64,
+    /// Chamber 2 volume at θ = 0 `V02` [m³].
+    pub v02: f64,
+    /// Tank pressure `P_T` [Pa gauge].
+    pub p_t: f64,
+    /// Check valve cracking pressure `P_cr` [Pa].
+    pub p_cr: f64,
+    /// Check valve flow gradient `K_cv` [m³/(s·Pa)].
+    pub k_cv: f64,
+    /// Relief valve setting `P_set` [Pa gauge].
+    pub p_set: f64,
+    /// Relief valve flow gradient `K_rv` [m³/(s·Pa)].
+    pub k_rv: f64,
+    /// End-stop angle `theta_max` [rad]; the stroke is ±theta_max.
+    pub theta_max: f64,
+    /// Pump speed limit `u_max` [rad/s].
+    pub u_max: f64,
+    /// Encoder counts per revolution `enc_counts`.
+    pub enc_counts: i32,
+    /// Encoder noise standard deviation `sigma_theta` [rad].
+    pub sigma_theta: f64,
+    /// Pressure transducer noise standard deviation `sigma_p` [Pa].
+    pub sigma_p: f64,
+    /// Seed of the sensor noise generator `seed`.
+    pub seed: i32,
+    /// Initial angle `theta0` [rad].
+    pub theta0: f64,
+    /// Add the payload mass `|F|/g·r²` to the inertia `payload_inertia`.
+    pub payload_inertia: bool,
+    /// End-stop stiffness `k_es` [N·m/rad].
+    pub k_es: f64,
+    /// End-stop damping `c_es` [N·m·s/rad].
+    pub c_es: f64,
+    /// Width of the C¹ regularisation of the valve characteristics `eps_pos` [Pa].
+    pub eps_pos: f64,
+    /// Relative tolerance of the internal solver `solver_rel_tol`.
+    pub solver_rel_tol: f64,
+    /// Absolute tolerance on θ `solver_abs_tol_theta` [rad].
+    pub solver_abs_tol_theta: f64,
+    /// Absolute tolerance on ω `solver_abs_tol_omega` [rad/s].
+    pub solver_abs_tol_omega: f64,
+    /// Absolute tolerance on the pressures `solver_abs_tol_p` [Pa].
+    pub solver_abs_tol_p: f64,
+    /// Largest internal step `solver_max_step` [s].
+    pub solver_max_step: f64,
+    /// Most internal step attempts per communication step `solver_max_substeps`.
+    pub solver_max_substeps: i32,
+    /// Nominal inertia of the control-oriented model `J_nom` [kg·m²].
+    pub j_nom: f64,
+    /// Nominal actuator displacement `D_R_nom` [m³/rad].
+    pub d_r_nom: f64,
+    /// Nominal pump displacement `D_p_nom` [m³/rad].
+    pub d_p_nom: f64,
+    /// Nominal bulk modulus `beta_e_nom` [Pa].
+    pub beta_e_nom: f64,
+    /// Nominal chamber 1 volume at θ = 0 `V01_nom` [m³].
+    pub v01_nom: f64,
+    /// Nominal chamber 2 volume at θ = 0 `V02_nom` [m³].
+    pub v02_nom: f64,
+}
+
+impl Default for PlantParams {
+    fn default() -> Self {
+        Self {
+            d_p: 1.5438e-7,
+            d_r: 4.3831e-6,
+            j: 1.0,
+            beta_e: 1.5e9,
+            k_lk: 1.6667e-12,
+            b: 10.0,
+            t_c: 0.0,
+            v_c: 1e-3,
+            r: 0.02,
+            v01: 40e-6,
+            v02: 40e-6,
+            p_t: 0.0,
+            p_cr: 3e4,
+            k_cv: 3.333e-10,
+            p_set: 1e7,
+            k_rv: 1.667e-10,
+            theta_max: 2.3562,
+            u_max: 314.16,
+            enc_counts: 20000,
+            sigma_theta: 0.0,
+            sigma_p: 5e3,
+            seed: 1,
+            theta0: 0.0,
+            payload_inertia: false,
+            k_es: 1e5,
+            c_es: 200.0,
+            eps_pos: 2e3,
+            solver_rel_tol: DEFAULT_REL_TOL,
+            solver_abs_tol_theta: DEFAULT_ABS_TOL_THETA,
+            solver_abs_tol_omega: DEFAULT_ABS_TOL_OMEGA,
+            solver_abs_tol_p: DEFAULT_ABS_TOL_P,
+            solver_max_step: DEFAULT_MAX_STEP,
+            solver_max_substeps: DEFAULT_MAX_SUBSTEPS,
+            j_nom: 1.0,
+            d_r_nom: 4.3831e-6,
+            d_p_nom: 1.5438e-7,
+            beta_e_nom: 1.5e9,
+            v01_nom: 40e-6,
+            v02_nom: 40e-6,
+        }
+    }
+}
+
+/// Default solver settings, chosen so that a 20 s run that opens every valve stays within
+/// 1e-6 rad and 100 Pa of a much finer reference (see tests/solver_accuracy.rs and README).
+pub const DEFAULT_REL_TOL: f64 = 1e-8;
+pub const DEFAULT_ABS_TOL_THETA: f64 = 1e-10;
+pub const DEFAULT_ABS_TOL_OMEGA: f64 = 1e-8;
+pub const DEFAULT_ABS_TOL_P: f64 = 0.1;
+pub const DEFAULT_MAX_STEP: f64 = 5e-3;
+pub const DEFAULT_MAX_SUBSTEPS: i32 = 100_000;
+
+/// A value as a user would type it: plain for ordinary magnitudes, exponent form otherwise.
+pub(crate) fn fmt_value(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Collects the first violated condition as "parameter NAME = VALUE must ...".
+struct Checker(Result<(), String>);
+
+impl Checker {
+    fn check(&mut self, name: &str, value: f64, ok: bool, requirement: &str) {
+        if self.0.is_ok() && !ok {
+            self.0 = Err(format!("parameter {name} = {} {requirement}", fmt_value(value)));
+        }
+    }
+    fn finite(&mut self, name: &str, value: f64) {
+        self.check(name, value, value.is_finite(), "must be finite");
+    }
+    fn positive(&mut self, name: &str, value: f64) {
+        self.finite(name, value);
+        self.check(name, value, value > 0.0, "must be > 0");
+    }
+    fn non_negative(&mut self, name: &str, value: f64) {
+        self.finite(name, value);
+        self.check(name, value, value >= 0.0, "must be >= 0");
+    }
+    fn int_at_least(&mut self, name: &str, value: i32, min: i32) {
+        if self.0.is_ok() && value < min {
+            self.0 = Err(format!("parameter {name} = {value} must be >= {min}"));
+        }
+    }
+}
+
+impl PlantParams {
+    /// Checks that every parameter is physical. The error names the first offending parameter
+    /// and its value, e.g. `parameter V01 = -1e-5 must be > 0`.
+    pub fn validate(&self) -> Result<(), String> {
+        let mut c = Checker(Ok(()));
+        c.positive("D_p", self.d_p);
+        c.positive("D_R", self.d_r);
+        c.positive("J", self.j);
+        c.positive("beta_e", self.beta_e);
+        c.non_negative("k_lk", self.k_lk);
+        c.non_negative("B", self.b);
+        c.non_negative("T_c", self.t_c);
+        c.positive("v_c", self.v_c);
+        c.non_negative("r", self.r);
+        c.positive("V01", self.v01);
+        c.positive("V02", self.v02);
+        c.finite("P_T", self.p_t);
+        c.non_negative("P_cr", self.p_cr);
+        c.non_negative("K_cv", self.k_cv);
+        c.finite("P_set", self.p_set);
+        c.check(
+            "P_set",
+            self.p_set,
+            self.p_set > self.p_t,
+            "must be above the tank pressure P_T",
+        );
+        c.non_negative("K_rv", self.k_rv);
+        c.positive("theta_max", self.theta_max);
+        c.positive("u_max", self.u_max);
+        c.int_at_least("enc_counts", self.enc_counts, 1);
+        c.non_negative("sigma_theta", self.sigma_theta);
+        c.non_negative("sigma_p", self.sigma_p);
+        c.finite("theta0", self.theta0);
+        c.check(
+            "theta0",
+            self.theta0,
+            self.theta0.abs() <= self.theta_max,
+            &format!("must lie within ±theta_max = ±{}", self.theta_max),
+        );
+        // Both chambers must keep a positive volume over the whole stroke (end-stop penetration
+        // is of order stall torque / k_es, far below 1e-2 rad with sensible k_es).
+        let swept = self.d_r * self.theta_max;
+        c.check(
+            "V01",
+            self.v01,
+            self.v01 > swept,
+            &format!(
+                "must exceed D_R·theta_max = {} so chamber 1 keeps a positive volume",
+                fmt_value(swept)
+            ),
+        );
+        c.check(
+            "V02",
+            self.v02,
+            self.v02 > swept,
+            &format!(
+                "must exceed D_R·theta_max = {} so chamber 2 keeps a positive volume",
+                fmt_value(swept)
+            ),
+        );
+        c.non_negative("k_es", self.k_es);
+        c.non_negative("c_es", self.c_es);
+        c.positive("eps_pos", self.eps_pos);
+        c.positive("solver_rel_tol", self.solver_rel_tol);
+        c.check(
+            "solver_rel_tol",
+            self.solver_rel_tol,
+            (1e-14..=0.1).contains(&self.solver_rel_tol),
+            "must lie in [1e-14, 0.1]",
+        );
+        c.positive("solver_abs_tol_theta", self.solver_abs_tol_theta);
+        c.positive("solver_abs_tol_omega", self.solver_abs_tol_omega);
+        c.positive("solver_abs_tol_p", self.solver_abs_tol_p);
+        c.positive("solver_max_step", self.solver_max_step);
+        c.int_at_least("solver_max_substeps", self.solver_max_substeps, 1);
+        c.positive("J_nom", self.j_nom);
+        c.positive("D_R_nom", self.d_r_nom);
+        c.positive("D_p_nom", self.d_p_nom);
+        c.positive("beta_e_nom", self.beta_e_nom);
+        c.positive("V01_nom", self.v01_nom);
+        c.positive("V02_nom", self.v02_nom);
+        let swept_nom = self.d_r_nom * self.theta_max;
+        c.check(
+            "V01_nom",
+            self.v01_nom,
+            self.v01_nom > swept_nom,
+            &format!("must exceed D_R_nom·theta_max = {}", fmt_value(swept_nom)),
+        );
+        c.check(
+            "V02_nom",
+            self.v02_nom,
+            self.v02_nom > swept_nom,
+            &format!("must exceed D_R_nom·theta_max = {}", fmt_value(swept_nom)),
+        );
+        c.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rejects(mutate: impl FnOnce(&mut PlantParams), expect: &str) {
+        let mut p = PlantParams::default();
+        mutate(&mut p);
+        let err = p.validate().expect_err(expect);
+        assert!(
+            err.starts_with(expect),
+            "message {err:?} should start with {expect:?}"
+        );
+    }
+
+    #[test]
+    fn defaults_are_valid() {
+        PlantParams::default().validate().unwrap();
+    }
+
+    #[test]
+    fn each_bad_value_is_named_with_its_value() {
+        rejects(|p| p.v01 = -1e-5, "parameter V01 = -1e-5 must be > 0");
+        rejects(|p| p.v02 = 0.0, "parameter V02 = 0 must be > 0");
+        rejects(|p| p.v01 = 5e-6, "parameter V01 = 5e-6 must exceed D_R·theta_max");
+        rejects(|p| p.j = 0.0, "parameter J = 0 must be > 0");
+        rejects(|p| p.j = f64::NAN, "parameter J = NaN must be finite");
+        rejects(|p| p.beta_e = -1.0, "parameter beta_e = -1 must be > 0");
+        rejects(
+            |p| p.beta_e = f64::INFINITY,
+            "parameter beta_e = inf must be finite",
+        );
+        rejects(|p| p.d_p = 0.0, "parameter D_p = 0 must be > 0");
+        rejects(|p| p.d_r = -4e-6, "parameter D_R = -4e-6 must be > 0");
+        rejects(|p| p.k_lk = -1e-12, "parameter k_lk = -1e-12 must be >= 0");
+        rejects(|p| p.b = -10.0, "parameter B = -10 must be >= 0");
+        rejects(|p| p.t_c = -1.0, "parameter T_c = -1 must be >= 0");
+        rejects(|p| p.v_c = 0.0, "parameter v_c = 0 must be > 0");
+        rejects(|p| p.r = -0.02, "parameter r = -0.02 must be >= 0");
+        rejects(
+            |p| p.p_t = f64::NEG_INFINITY,
+            "parameter P_T = -inf must be finite",
+        );
+        rejects(|p| p.p_cr = -3e4, "parameter P_cr = -30000 must be >= 0");
+        rejects(|p| p.k_cv = -1e-10, "parameter K_cv = -1e-10 must be >= 0");
+        rejects(
+            |p| p.p_set = -1.0,
+            "parameter P_set = -1 must be above the tank pressure",
+        );
+        rejects(|p| p.k_rv = -1e-10, "parameter K_rv = -1e-10 must be >= 0");
+        rejects(|p| p.theta_max = 0.0, "parameter theta_max = 0 must be > 0");
+        rejects(|p| p.u_max = -1.0, "parameter u_max = -1 must be > 0");
+        rejects(|p| p.enc_counts = 0, "parameter enc_counts = 0 must be >= 1");
+        rejects(
+            |p| p.sigma_theta = -1e-3,
+            "parameter sigma_theta = -0.001 must be >= 0",
+        );
+        rejects(|p| p.sigma_p = f64::NAN, "parameter sigma_p = NaN must be finite");
+        rejects(
+            |p| p.theta0 = 3.0,
+            "parameter theta0 = 3 must lie within ±theta_max",
+        );
+        rejects(|p| p.k_es = -1.0, "parameter k_es = -1 must be >= 0");
+        rejects(|p| p.c_es = -1.0, "parameter c_es = -1 must be >= 0");
+        rejects(|p| p.eps_pos = 0.0, "parameter eps_pos = 0 must be > 0");
+        rejects(
+            |p| p.solver_rel_tol = 0.0,
+            "parameter solver_rel_tol = 0 must be > 0",
+        );
+        rejects(
+            |p| p.solver_rel_tol = 0.5,
+            "parameter solver_rel_tol = 0.5 must lie in",
+        );
+        rejects(
+            |p| p.solver_abs_tol_theta = 0.0,
+            "parameter solver_abs_tol_theta = 0",
+        );
+        rejects(
+            |p| p.solver_abs_tol_omega = -1.0,
+            "parameter solver_abs_tol_omega = -1",
+        );
+        rejects(
+            |p| p.solver_abs_tol_p = f64::NAN,
+            "parameter solver_abs_tol_p = NaN",
+        );
+        rejects(
+            |p| p.solver_max_step = 0.0,
+            "parameter solver_max_step = 0 must be > 0",
+        );
+        rejects(
+            |p| p.solver_max_substeps = 0,
+            "parameter solver_max_substeps = 0 must be >= 1",
+        );
+        rejects(|p| p.j_nom = 0.0, "parameter J_nom = 0 must be > 0");
+        rejects(|p| p.d_r_nom = -1.0, "parameter D_R_nom = -1 must be > 0");
+        rejects(|p| p.d_p_nom = 0.0, "parameter D_p_nom = 0 must be > 0");
+        rejects(|p| p.beta_e_nom = 0.0, "parameter beta_e_nom = 0 must be > 0");
+        rejects(|p| p.v01_nom = 0.0, "parameter V01_nom = 0 must be > 0");
+        rejects(
+            |p| p.v02_nom = 1e-6,
+            "parameter V02_nom = 1e-6 must exceed D_R_nom·theta_max",
+        );
+    }
+}
