@@ -2,6 +2,13 @@
 //! a model crate), wires them from an SSP 1.0 system description, runs TOML scenarios with a
 //! fixed-step algorithm ordered by the FMUs' declared dependencies, and records CSV files.
 
+pub mod algorithm;
 pub mod fmu;
+pub mod plan;
+pub mod recorder;
+pub mod run;
+pub mod scenario;
 pub mod ssp;
+pub mod study;
+pub mod system;
 pub mod xml;

@@ -29,7 +29,7 @@ pub enum Variability {
 }
 
 /// The value type of a variable. Enumerations travel through the Integer API.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VarType {
     Real,
     Integer,

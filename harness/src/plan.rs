@@ -1,0 +1,512 @@
+//! Turning a scenario and a loaded system into a checked run plan: every name resolved to a value
+//! reference, every type and causality checked, the exchange order computed, all before any FMU is
+//! instantiated. Errors from the scenario point at its line and key.
+
+use std::collections::HashMap;
+use std::ops::Range;
+use std::sync::Arc;
+
+use anyhow::{Result, anyhow, bail};
+
+use crate::algorithm::{Exchange, Link, exchange_order};
+use crate::fmu::instance::settable;
+use crate::fmu::{Causality, Fmu, ModelDescription, Value, VarType};
+use crate::scenario::{InputSchedule, Record, ScenarioFile, split_name, toml_to_value};
+use crate::ssp::read_ssv;
+use crate::system::LoadedSystem;
+
+/// A value to set before initialisation (parameters) or in initialisation mode (inputs).
+#[derive(Debug, Clone)]
+pub struct Setting {
+    pub name: String,
+    pub vr: u32,
+    pub value: Value,
+    pub causality: Causality,
+}
+
+pub struct InstancePlan {
+    pub name: String,
+    pub fmu: Arc<Fmu>,
+    pub settings: Vec<Setting>,
+}
+
+/// A scheduled Real input.
+pub struct ScheduledInput {
+    pub instance: usize,
+    pub vr: u32,
+    pub schedule: InputSchedule,
+}
+
+/// Recorded variables of one instance and one type, stored in columns `columns`.
+pub struct RecordGroup {
+    pub instance: usize,
+    pub api: VarType,
+    pub vrs: Vec<u32>,
+    pub columns: Range<usize>,
+}
+
+pub struct Plan {
+    pub instances: Vec<InstancePlan>,
+    pub start_time: f64,
+    pub step: f64,
+    pub n_steps: u64,
+    pub exchanges: Vec<Exchange>,
+    pub n_slots: usize,
+    pub inputs: Vec<ScheduledInput>,
+    pub record: Vec<RecordGroup>,
+    pub columns: Vec<String>,
+}
+
+impl Plan {
+    pub fn stop_time(&self) -> f64 {
+        self.start_time + self.n_steps as f64 * self.step
+    }
+}
+
+/// An extra override (from the command line or the paper study), applied last.
+#[derive(Debug, Clone)]
+pub struct Override {
+    pub instance: String,
+    pub variable: String,
+    pub value: Value,
+}
+
+impl std::str::FromStr for Override {
+    type Err = String;
+    /// `instance.variable=value`; the value is read as TOML (`4`, `0.5`, `true`, `"text"`).
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (lhs, rhs) = s
+            .split_once('=')
+            .ok_or_else(|| format!("`{s}`: expected instance.variable=value"))?;
+        let (i, v) = split_name(lhs.trim()).ok_or_else(|| format!("`{lhs}`: expected instance.variable"))?;
+        let rhs = rhs.trim();
+        let table: toml::Table = format!("v = {rhs}")
+            .parse()
+            .or_else(|_| format!("v = \"{rhs}\"").parse())
+            .map_err(|e| format!("`{rhs}`: {e}"))?;
+        let value = toml_to_value(&table["v"])?;
+        Ok(Self {
+            instance: i.to_string(),
+            variable: v.to_string(),
+            value,
+        })
+    }
+}
+
+/// Make `value` fit variable `name` (enumeration item names become integers), then check it can be set.
+fn resolve_setting(md: &ModelDescription, instance: &str, name: &str, value: &Value) -> Result<Setting> {
+    let mut value = value.clone();
+    if let (Some(var), Value::String(item)) = (md.variable(name), &value) {
+        if var.var_type == VarType::Enumeration {
+            let items = var.declared_type.as_ref().and_then(|t| md.enumerations.get(t));
+            let found = items
+                .and_then(|it| it.iter().find(|(n, _)| n == item))
+                .map(|(_, v)| *v);
+            value = Value::Integer(found.ok_or_else(|| {
+                let names: Vec<&str> = items.into_iter().flatten().map(|(n, _)| n.as_str()).collect();
+                anyhow!(
+                    "\"{instance}.{name}\" has no enumeration item \"{item}\" (items: {})",
+                    names.join(", ")
+                )
+            })?);
+        }
+    }
+    let (vr, ty) = settable(md, instance, name, &value)?;
+    if let (VarType::Real, Value::Integer(i)) = (ty, &value) {
+        value = Value::Real(*i as f64);
+    }
+    let causality = md.variable(name).expect("checked by settable").causality;
+    Ok(Setting {
+        name: name.to_string(),
+        vr,
+        value,
+        causality,
+    })
+}
+
+/// Put `s` into `settings`, replacing an earlier value for the same variable (later wins).
+fn upsert(settings: &mut Vec<Setting>, s: Setting) {
+    match settings.iter_mut().find(|x| x.vr == s.vr && x.name == s.name) {
+        Some(x) => *x = s,
+        None => settings.push(s),
+    }
+}
+
+pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Override]) -> Result<Plan> {
+    let scen = &sc.scenario;
+    let comps = &system.structure.components;
+    let mds: Vec<&ModelDescription> = system.fmus.iter().map(|f| f.model_description()).collect();
+    let names = system.instance_names();
+    let known = names.join(", ");
+    let instance_at = |name: &str, span: Range<usize>, key: &str| -> Result<usize> {
+        system.index_of(name).ok_or_else(|| {
+            sc.error(
+                span,
+                format!("key `{key}`: the system has no instance \"{name}\" (instances: {known})"),
+            )
+            .into()
+        })
+    };
+
+    // Settings: SSP bindings, then parameter files, then the scenario's table, then the seed, then overrides.
+    let mut settings: Vec<Vec<Setting>> = vec![Vec::new(); comps.len()];
+    for (i, c) in comps.iter().enumerate() {
+        for (n, v) in &c.parameters {
+            let s = resolve_setting(mds[i], &c.name, n, v).map_err(|e| {
+                anyhow!(
+                    "{}: parameter binding of component \"{}\": {e}",
+                    system.path.display(),
+                    c.name
+                )
+            })?;
+            upsert(&mut settings[i], s);
+        }
+    }
+    for pf in &scen.parameter_files {
+        let i = instance_at(
+            pf.instance.get_ref(),
+            pf.instance.span(),
+            "parameter_files.instance",
+        )?;
+        let path = sc.resolve(pf.file.get_ref());
+        let values = read_ssv(&path)
+            .map_err(|e| sc.error(pf.file.span(), format!("key `parameter_files.file`: {e:#}")))?;
+        for (n, v) in values {
+            let s = resolve_setting(mds[i], &names[i], &n, &v)
+                .map_err(|e| sc.error(pf.file.span(), format!("parameter file {}: {e}", path.display())))?;
+            upsert(&mut settings[i], s);
+        }
+    }
+    for (inst, table) in &scen.parameters {
+        let i = instance_at(
+            inst.get_ref(),
+            inst.span(),
+            &format!("parameters.{}", inst.get_ref()),
+        )?;
+        for (var, val) in table {
+            let key = format!("parameters.{}.{}", inst.get_ref(), var.get_ref());
+            let v = toml_to_value(val.get_ref())
+                .map_err(|e| sc.error(val.span(), format!("key `{key}`: {e}")))?;
+            let s = resolve_setting(mds[i], inst.get_ref(), var.get_ref(), &v)
+                .map_err(|e| sc.error(var.span(), format!("key `{key}`: {e}")))?;
+            upsert(&mut settings[i], s);
+        }
+    }
+    if let Some(seed) = &scen.seed {
+        let v = Value::Integer(*seed.get_ref() as i32);
+        for i in 0..comps.len() {
+            if mds[i].variable("seed").is_some() {
+                let s = resolve_setting(mds[i], &names[i], "seed", &v)
+                    .map_err(|e| sc.error(seed.span(), format!("key `seed`: {e}")))?;
+                upsert(&mut settings[i], s);
+            }
+        }
+    }
+    for o in overrides {
+        let i = system.index_of(&o.instance).ok_or_else(|| {
+            anyhow!(
+                "override {}.{}: the system has no instance \"{}\" (instances: {known})",
+                o.instance,
+                o.variable,
+                o.instance
+            )
+        })?;
+        let s = resolve_setting(mds[i], &o.instance, &o.variable, &o.value)
+            .map_err(|e| anyhow!("override {}.{}={}: {e}", o.instance, o.variable, o.value))?;
+        upsert(&mut settings[i], s);
+    }
+
+    // Connections: names, causalities, types, one source per input.
+    let mut links = Vec::new();
+    for c in &system.structure.connections {
+        let from_i = system
+            .index_of(&c.start_element)
+            .expect("checked by the SSP reader");
+        let to_i = system
+            .index_of(&c.end_element)
+            .expect("checked by the SSP reader");
+        let what = format!(
+            "{}: connection {}.{} → {}.{}",
+            system.path.display(),
+            c.start_element,
+            c.start_connector,
+            c.end_element,
+            c.end_connector
+        );
+        let var = |i: usize, n: &str| -> Result<usize> {
+            mds[i]
+                .index_of(n)
+                .ok_or_else(|| anyhow!("{what}: instance \"{}\" has no variable \"{n}\"", names[i]))
+        };
+        let (a, b) = (var(from_i, &c.start_connector)?, var(to_i, &c.end_connector)?);
+        let (va, vb) = (&mds[from_i].variables[a], &mds[to_i].variables[b]);
+        if va.causality != Causality::Output {
+            bail!(
+                "{what}: the start \"{}.{}\" is {} (must be an output)",
+                c.start_element,
+                va.name,
+                va.causality
+            );
+        }
+        if vb.causality != Causality::Input {
+            bail!(
+                "{what}: the end \"{}.{}\" is {} (must be an input)",
+                c.end_element,
+                vb.name,
+                vb.causality
+            );
+        }
+        if va.var_type.api() != vb.var_type.api() {
+            bail!(
+                "{what}: connects a {} output to a {} input",
+                va.var_type,
+                vb.var_type
+            );
+        }
+        for (comp, conn, v) in [
+            (&c.start_element, &c.start_connector, va),
+            (&c.end_element, &c.end_connector, vb),
+        ] {
+            let declared = system
+                .structure
+                .component(comp)
+                .and_then(|k| k.connectors.iter().find(|x| &x.name == conn));
+            if let Some(t) = declared.and_then(|d| d.var_type) {
+                if t.api() != v.var_type.api() {
+                    bail!(
+                        "{what}: connector {comp}.{conn} is declared {t} but the FMU variable is {}",
+                        v.var_type
+                    );
+                }
+            }
+        }
+        let link = Link {
+            from: (from_i, a),
+            to: (to_i, b),
+        };
+        if links.iter().any(|l: &Link| l.to == link.to) {
+            bail!(
+                "{what}: input {}.{} is connected more than once",
+                c.end_element,
+                vb.name
+            );
+        }
+        links.push(link);
+    }
+    let inst_mds: Vec<(&str, &ModelDescription)> = names.iter().copied().zip(mds.iter().copied()).collect();
+    let (exchanges, n_slots) = exchange_order(&inst_mds, &links)?;
+
+    // Scheduled inputs.
+    let mut inputs = Vec::new();
+    for inp in &scen.inputs {
+        let (iname, vname) = split_name(inp.variable.get_ref()).expect("checked at parse");
+        let i = instance_at(iname, inp.variable.span(), "inputs.variable")?;
+        let e = |m: String| {
+            sc.error(
+                inp.variable.span(),
+                format!("key `inputs.variable` = \"{}\": {m}", inp.variable.get_ref()),
+            )
+        };
+        let idx = mds[i]
+            .index_of(vname)
+            .ok_or_else(|| e(format!("instance \"{iname}\" has no variable \"{vname}\"")))?;
+        let v = &mds[i].variables[idx];
+        if v.causality != Causality::Input || v.var_type != VarType::Real {
+            return Err(e(format!(
+                "is a {} {} variable; a schedule drives a Real input",
+                v.var_type, v.causality
+            ))
+            .into());
+        }
+        if links.iter().any(|l| l.to == (i, idx)) {
+            return Err(e("is already driven by a connection".into()).into());
+        }
+        inputs.push(ScheduledInput {
+            instance: i,
+            vr: v.value_reference,
+            schedule: inp.clone(),
+        });
+    }
+
+    // Recorded variables.
+    let mut wanted: Vec<(usize, usize)> = Vec::new();
+    match scen.record.as_ref().map(|r| (r.get_ref(), r.span())) {
+        None => wanted = all_outputs(&mds),
+        Some((Record::All(s), span)) => {
+            if s != "outputs" {
+                return Err(sc
+                    .error(
+                        span,
+                        format!("key `record`: \"{s}\" is not \"outputs\" nor a list of variables"),
+                    )
+                    .into());
+            }
+            wanted = all_outputs(&mds);
+        }
+        Some((Record::Variables(list), span)) => {
+            for full in list {
+                let e = |m: String| sc.error(span.clone(), format!("key `record`: \"{full}\": {m}"));
+                let (iname, vname) =
+                    split_name(full).ok_or_else(|| e("expected <instance>.<variable>".into()))?;
+                let i = system
+                    .index_of(iname)
+                    .ok_or_else(|| e(format!("no instance \"{iname}\" (instances: {known})")))?;
+                let idx = mds[i].index_of(vname).ok_or_else(|| {
+                    let sim = mds[i].similar_names(vname);
+                    e(format!(
+                        "instance \"{iname}\" has no variable \"{vname}\"{}",
+                        if sim.is_empty() {
+                            String::new()
+                        } else {
+                            format!(" (similar: {})", sim.join(", "))
+                        }
+                    ))
+                })?;
+                if mds[i].variables[idx].var_type == VarType::String {
+                    return Err(e("String variables cannot be recorded in the CSV".into()).into());
+                }
+                if !wanted.contains(&(i, idx)) {
+                    wanted.push((i, idx));
+                }
+            }
+        }
+    }
+    let (record, columns) = group_record(&wanted, &mds, &names);
+
+    // Time grid.
+    let exp = &system.structure.default_experiment;
+    let start_time = scen
+        .start_time
+        .as_ref()
+        .map(|s| *s.get_ref())
+        .or(exp.start_time)
+        .unwrap_or(0.0);
+    let stop_time = scen
+        .stop_time
+        .as_ref()
+        .map(|s| *s.get_ref())
+        .or(exp.stop_time)
+        .ok_or_else(|| {
+            sc.error(
+                0..0,
+                "no `stop_time` in the scenario and none in the system's DefaultExperiment",
+            )
+        })?;
+    let step = scen
+        .step
+        .as_ref()
+        .map(|s| *s.get_ref())
+        .or(exp.step_size)
+        .ok_or_else(|| {
+            sc.error(
+                0..0,
+                "no `step` in the scenario and no step annotation in the system",
+            )
+        })?;
+    if stop_time <= start_time {
+        bail!(
+            "{}: stop time {stop_time} is not after start time {start_time}",
+            sc.path.display()
+        );
+    }
+    let n = ((stop_time - start_time) / step).round();
+    if (n * step - (stop_time - start_time)).abs() > 1e-9 * (stop_time - start_time).abs().max(1.0) {
+        let span = scen.step.as_ref().map(|s| s.span()).unwrap_or(0..0);
+        return Err(sc
+            .error(
+                span,
+                format!("key `step`: {stop_time} − {start_time} is not a whole number of steps of {step}"),
+            )
+            .into());
+    }
+
+    let instances = comps
+        .iter()
+        .enumerate()
+        .map(|(i, c)| InstancePlan {
+            name: c.name.clone(),
+            fmu: system.fmus[i].clone(),
+            settings: std::mem::take(&mut settings[i]),
+        })
+        .collect();
+    Ok(Plan {
+        instances,
+        start_time,
+        step,
+        n_steps: n as u64,
+        exchanges,
+        n_slots,
+        inputs,
+        record,
+        columns,
+    })
+}
+
+fn all_outputs(mds: &[&ModelDescription]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for (i, md) in mds.iter().enumerate() {
+        for (k, v) in md.variables.iter().enumerate() {
+            if v.causality == Causality::Output && v.var_type != VarType::String {
+                out.push((i, k));
+            }
+        }
+    }
+    out
+}
+
+/// Group recorded variables by (instance, api) so each group is one FMI call; columns follow the
+/// grouped order.
+fn group_record(
+    wanted: &[(usize, usize)],
+    mds: &[&ModelDescription],
+    names: &[&str],
+) -> (Vec<RecordGroup>, Vec<String>) {
+    let mut groups: Vec<RecordGroup> = Vec::new();
+    let mut columns = Vec::new();
+    let mut order: HashMap<(usize, VarType), Vec<usize>> = HashMap::new();
+    let mut keys = Vec::new();
+    for &(i, k) in wanted {
+        let api = mds[i].variables[k].var_type.api();
+        order.entry((i, api)).or_insert_with(|| {
+            keys.push((i, api));
+            Vec::new()
+        });
+        order.get_mut(&(i, api)).expect("inserted").push(k);
+    }
+    for key in keys {
+        let ks = &order[&key];
+        let start = columns.len();
+        for &k in ks {
+            columns.push(format!("{}.{}", names[key.0], mds[key.0].variables[k].name));
+        }
+        groups.push(RecordGroup {
+            instance: key.0,
+            api: key.1,
+            vrs: ks
+                .iter()
+                .map(|&k| mds[key.0].variables[k].value_reference)
+                .collect(),
+            columns: start..columns.len(),
+        });
+    }
+    (groups, columns)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overrides_parse_as_toml_values() {
+        let o: Override = "controller.controller=4".parse().unwrap();
+        assert_eq!(
+            (o.instance.as_str(), o.variable.as_str(), &o.value),
+            ("controller", "controller", &Value::Integer(4))
+        );
+        let o: Override = "plant.T_c = 1.5".parse().unwrap();
+        assert_eq!(o.value, Value::Real(1.5));
+        let o: Override = "controller.controller=HOSMC_EHGO".parse().unwrap();
+        assert_eq!(o.value, Value::String("HOSMC_EHGO".into()));
+        assert!("nodot=1".parse::<Override>().is_err());
+    }
+}

@@ -1,0 +1,225 @@
+//! Executing a [`Plan`]: the fixed-step co-simulation loop with integer time t_k = t0 + k·h.
+//!
+//! Order: instantiate all → fmi2SetupExperiment → parameters → fmi2EnterInitializationMode →
+//! inputs (bound start values and schedules at t0) → fmi2ExitInitializationMode. Then at each
+//! communication point t_k, k = 0..=N: set scheduled inputs, run the exchanges in dependency order
+//! (for the paper's loop exactly SPEC §4: plant outputs → controller inputs → pump_speed_cmd →
+//! plant input), record a row, and unless k = N call fmi2DoStep(t_k, h) on every instance.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+
+use crate::algorithm::Direction;
+use crate::fmu::{Causality, Instance, Value, VarType};
+use crate::plan::Plan;
+use crate::recorder::CsvRecorder;
+
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// The CSV written (`*.incomplete.csv` if the run failed).
+    pub csv: PathBuf,
+    pub complete: bool,
+    pub steps_done: u64,
+    /// Why the run stopped early.
+    pub error: Option<String>,
+}
+
+/// Scratch buffers reused at every step, so the loop does not allocate.
+struct Buffers {
+    slots: Vec<f64>,
+    reals: Vec<f64>,
+    ints: Vec<i32>,
+    bools: Vec<bool>,
+    row: Vec<f64>,
+}
+
+fn apply(inst: &mut Instance, s: &crate::plan::Setting) -> Result<()> {
+    let r = match &s.value {
+        Value::Real(v) => inst.set_reals(&[s.vr], &[*v]).map_err(Into::into),
+        Value::Integer(v) => inst.set_integers(&[s.vr], &[*v]).map_err(Into::into),
+        Value::Boolean(v) => inst.set_booleans(&[s.vr], &[*v]).map_err(Into::into),
+        Value::String(v) => inst.set_string(s.vr, v),
+    };
+    r.with_context(|| format!("setting {}.{} = {}", inst.name(), s.name, s.value))
+}
+
+/// Instantiate and initialise the plan's instances.
+pub fn initialise(plan: &Plan, logging: bool) -> Result<Vec<Instance>> {
+    let mut insts = Vec::with_capacity(plan.instances.len());
+    for ip in &plan.instances {
+        insts.push(Instance::new(ip.fmu.clone(), &ip.name, logging)?);
+    }
+    for inst in insts.iter_mut() {
+        inst.setup_experiment(None, plan.start_time, Some(plan.stop_time()))?;
+    }
+    for (inst, ip) in insts.iter_mut().zip(&plan.instances) {
+        for s in ip.settings.iter().filter(|s| s.causality != Causality::Input) {
+            apply(inst, s)?;
+        }
+    }
+    for inst in insts.iter_mut() {
+        inst.enter_initialization_mode()?;
+    }
+    for (inst, ip) in insts.iter_mut().zip(&plan.instances) {
+        for s in ip.settings.iter().filter(|s| s.causality == Causality::Input) {
+            apply(inst, s)?;
+        }
+    }
+    for si in &plan.inputs {
+        insts[si.instance].set_reals(&[si.vr], &[si.schedule.value_at(plan.start_time)])?;
+    }
+    for inst in insts.iter_mut() {
+        inst.exit_initialization_mode()?;
+    }
+    Ok(insts)
+}
+
+/// The exchanges and recording at one communication point.
+#[inline]
+fn communicate(plan: &Plan, insts: &mut [Instance], b: &mut Buffers, t: f64) -> Result<()> {
+    for si in &plan.inputs {
+        insts[si.instance].set_reals(&[si.vr], &[si.schedule.value_at(t)])?;
+    }
+    for ex in &plan.exchanges {
+        let inst = &mut insts[ex.instance];
+        let n = ex.vrs.len();
+        match (ex.direction, ex.api) {
+            (Direction::Get, VarType::Real) => {
+                inst.get_reals(&ex.vrs, &mut b.reals[..n])?;
+                for (k, &s) in ex.slots.iter().enumerate() {
+                    b.slots[s] = b.reals[k];
+                }
+            }
+            (Direction::Set, VarType::Real) => {
+                for (k, &s) in ex.slots.iter().enumerate() {
+                    b.reals[k] = b.slots[s];
+                }
+                inst.set_reals(&ex.vrs, &b.reals[..n])?;
+            }
+            (Direction::Get, VarType::Integer) => {
+                inst.get_integers(&ex.vrs, &mut b.ints[..n])?;
+                for (k, &s) in ex.slots.iter().enumerate() {
+                    b.slots[s] = b.ints[k] as f64;
+                }
+            }
+            (Direction::Set, VarType::Integer) => {
+                for (k, &s) in ex.slots.iter().enumerate() {
+                    b.ints[k] = b.slots[s] as i32;
+                }
+                inst.set_integers(&ex.vrs, &b.ints[..n])?;
+            }
+            (Direction::Get, _) => {
+                inst.get_booleans(&ex.vrs, &mut b.bools[..n])?;
+                for (k, &s) in ex.slots.iter().enumerate() {
+                    b.slots[s] = if b.bools[k] { 1.0 } else { 0.0 };
+                }
+            }
+            (Direction::Set, _) => {
+                for (k, &s) in ex.slots.iter().enumerate() {
+                    b.bools[k] = b.slots[s] != 0.0;
+                }
+                inst.set_booleans(&ex.vrs, &b.bools[..n])?;
+            }
+        }
+    }
+    for g in &plan.record {
+        let inst = &mut insts[g.instance];
+        let n = g.vrs.len();
+        match g.api {
+            VarType::Real => inst.get_reals(&g.vrs, &mut b.row[g.columns.clone()])?,
+            VarType::Integer => {
+                inst.get_integers(&g.vrs, &mut b.ints[..n])?;
+                for (k, c) in g.columns.clone().enumerate() {
+                    b.row[c] = b.ints[k] as f64;
+                }
+            }
+            _ => {
+                inst.get_booleans(&g.vrs, &mut b.bools[..n])?;
+                for (k, c) in g.columns.clone().enumerate() {
+                    b.row[c] = if b.bools[k] { 1.0 } else { 0.0 };
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn buffers(plan: &Plan) -> Buffers {
+    let widest = plan
+        .exchanges
+        .iter()
+        .map(|e| e.vrs.len())
+        .chain(plan.record.iter().map(|g| g.vrs.len()))
+        .max()
+        .unwrap_or(0);
+    Buffers {
+        slots: vec![0.0; plan.n_slots],
+        reals: vec![0.0; widest],
+        ints: vec![0; widest],
+        bools: vec![false; widest],
+        row: vec![0.0; plan.columns.len()],
+    }
+}
+
+/// Run `plan`, writing the CSV to `out`. An error during the run leaves `*.incomplete.csv` and is
+/// returned in the report (an error before the first row is returned as `Err`).
+pub fn execute(plan: &Plan, out: &Path, logging: bool) -> Result<RunReport> {
+    let mut insts = initialise(plan, logging)?;
+    let mut rec = CsvRecorder::create(out, &plan.columns)?;
+    let mut b = buffers(plan);
+    let mut steps_done = 0;
+    let result = (|| -> Result<()> {
+        for k in 0..=plan.n_steps {
+            let t = plan.start_time + k as f64 * plan.step;
+            communicate(plan, &mut insts, &mut b, t)?;
+            rec.write_row(t, &b.row)?;
+            if k == plan.n_steps {
+                break;
+            }
+            for inst in insts.iter_mut() {
+                inst.do_step(t, plan.step)?;
+            }
+            steps_done = k + 1;
+        }
+        for inst in insts.iter_mut() {
+            inst.terminate()?;
+        }
+        Ok(())
+    })();
+    drop(insts);
+    match result {
+        Ok(()) => Ok(RunReport {
+            csv: rec.finish()?,
+            complete: true,
+            steps_done,
+            error: None,
+        }),
+        Err(e) => {
+            let csv = rec.abandon()?;
+            Ok(RunReport {
+                csv,
+                complete: false,
+                steps_done,
+                error: Some(format!("{e:#}")),
+            })
+        }
+    }
+}
+
+/// The co-simulation loop without recording to disk: returns the number of steps. For benchmarks.
+pub fn execute_in_memory(plan: &Plan) -> Result<u64> {
+    let mut insts = initialise(plan, false)?;
+    let mut b = buffers(plan);
+    for k in 0..=plan.n_steps {
+        let t = plan.start_time + k as f64 * plan.step;
+        communicate(plan, &mut insts, &mut b, t)?;
+        if k == plan.n_steps {
+            break;
+        }
+        for inst in insts.iter_mut() {
+            inst.do_step(t, plan.step)?;
+        }
+    }
+    Ok(plan.n_steps)
+}
