@@ -1,0 +1,331 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="EHRA controller" guid="{1d20fd5c-5628-60e9-8ce1-7ea7ea5f20b9}" description="PID, SMC, SMC + EHGO and HOSMC + EHGO position controllers for the electro-hydraulic rotary actuator, sampled at Ts, with the extended high-gain observer&apos;s estimates as outputs" author="EHRA FMU toolkit developers" version="0.1.0" generationTool="ehra-controller-model (Rust)" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ehra_controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="1/s2">
+      <BaseUnit s="-2"/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+      <DisplayUnit name="bar" factor="1e-5"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m3">
+      <BaseUnit m="3"/>
+      <DisplayUnit name="cm3" factor="1000000"/>
+    </Unit>
+    <Unit name="m3/rad">
+      <BaseUnit m="3" rad="-1"/>
+      <DisplayUnit name="cm3/rev" factor="6283185.307179586"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="rpm" factor="9.549296585513721"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="rad/s3">
+      <BaseUnit s="-3" rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="ControllerKind">
+      <Enumeration>
+        <Item name="PID" value="1" description="PID with filtered derivative and conditional-integration anti-windup"/>
+        <Item name="SMC" value="2" description="Sliding mode control with a model-free differentiator (no observer)"/>
+        <Item name="SMC_EHGO" value="3" description="Sliding mode control with the extended high-gain observer"/>
+        <Item name="HOSMC_EHGO" value="4" description="Higher-order sliding mode control with the EHGO (the paper&apos;s proposal)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="ReferenceKind">
+      <Enumeration>
+        <Item name="Sine" value="1" description="ref_amplitude*sin(2*pi*ref_frequency*t) + ref_offset"/>
+        <Item name="Step" value="2" description="Septic smooth step from ref_offset by ref_amplitude at ref_step_time over ref_rise_time"/>
+        <Item name="External" value="3" description="theta_ref_ext through the filter 1/(ref_filter_tau*s + 1)^4"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="S2Estimator">
+      <Enumeration>
+        <Item name="Innovation" value="1" description="s2_hat = u_r + (M3/Ts)*innovation"/>
+        <Item name="FiniteDifference" value="2" description="s2_hat = (s1_k - s1_{k-1})/Ts + k3*s1_k"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Log events: initialisation, terminate, reset"/>
+    <Category name="logStatusWarning" description="Log messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Log messages with status fmi2Discard"/>
+    <Category name="logStatusError" description="Log messages with status fmi2Error"/>
+    <Category name="logStatusFatal" description="Log messages with status fmi2Fatal"/>
+    <Category name="logAll" description="Log everything, including every API call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.01"/>
+  <ModelVariables>
+    <!-- Index 1 -->
+    <ScalarVariable name="theta_meas" valueReference="1" description="Measured shaft angle y_k (encoder)" causality="input" variability="continuous">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- Index 2 -->
+    <ScalarVariable name="p1_meas" valueReference="2" description="Measured chamber 1 pressure (accepted, not used by the laws)" causality="input" variability="continuous">
+      <Real unit="Pa" start="0"/>
+    </ScalarVariable>
+    <!-- Index 3 -->
+    <ScalarVariable name="p2_meas" valueReference="3" description="Measured chamber 2 pressure (accepted, not used by the laws)" causality="input" variability="continuous">
+      <Real unit="Pa" start="0"/>
+    </ScalarVariable>
+    <!-- Index 4 -->
+    <ScalarVariable name="theta_ref_ext" valueReference="4" description="External reference angle (used when ref_kind = External)" causality="input" variability="continuous">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- Index 5 -->
+    <ScalarVariable name="pump_speed_cmd" valueReference="10" description="Pump speed command u_k, saturated at u_max, held until the next sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- Index 6 -->
+    <ScalarVariable name="theta_ref" valueReference="11" description="Reference angle x1d(t_k)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- Index 7 -->
+    <ScalarVariable name="theta_ref_dot" valueReference="12" description="Reference velocity x1d&apos;" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- Index 8 -->
+    <ScalarVariable name="theta_ref_ddot" valueReference="13" description="Reference acceleration x1d&apos;&apos;" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <!-- Index 9 -->
+    <ScalarVariable name="theta_ref_dddot" valueReference="14" description="Reference jerk x1d&apos;&apos;&apos;" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
+    </ScalarVariable>
+    <!-- Index 10 -->
+    <ScalarVariable name="zeta1_hat" valueReference="15" description="EHGO estimate of the angle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- Index 11 -->
+    <ScalarVariable name="zeta2_hat" valueReference="16" description="EHGO estimate of the angular velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- Index 12 -->
+    <ScalarVariable name="zeta3_hat" valueReference="17" description="EHGO estimate of the angular acceleration x34 + d1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <!-- Index 13 -->
+    <ScalarVariable name="zeta4_hat" valueReference="18" description="EHGO estimate of the lumped disturbance" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
+    </ScalarVariable>
+    <!-- Index 14 -->
+    <ScalarVariable name="s1" valueReference="19" description="Sliding surface s1 = c0*e1 + c1*e2 + e3 of the active law&apos;s states" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <!-- Index 15 -->
+    <ScalarVariable name="s2_hat" valueReference="20" description="Estimate of s2 = s1&apos; + k3*s1 by the chosen s2_estimator" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
+    </ScalarVariable>
+    <!-- Index 16 -->
+    <ScalarVariable name="u_r" valueReference="21" description="HOSMC switching state u_r (zero for the other laws)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
+    </ScalarVariable>
+    <!-- Index 17 -->
+    <ScalarVariable name="pump_speed_unsat" valueReference="22" description="Pump speed command before saturation" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- Index 18 -->
+    <ScalarVariable name="innovation" valueReference="23" description="EHGO innovation y_k - prior angle estimate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- Index 19 -->
+    <ScalarVariable name="diff_velocity" valueReference="24" description="Model-free differentiator velocity (the SMC&apos;s state)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- Index 20 -->
+    <ScalarVariable name="diff_acceleration" valueReference="25" description="Model-free differentiator acceleration (the SMC&apos;s state)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <!-- Index 21 -->
+    <ScalarVariable name="controller" valueReference="100" description="Control law: 1 PID, 2 SMC, 3 SMC_EHGO, 4 HOSMC_EHGO" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ControllerKind" start="4"/>
+    </ScalarVariable>
+    <!-- Index 22 -->
+    <ScalarVariable name="Ts" valueReference="101" description="Sampling period; a communication step must be a whole multiple" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.01"/>
+    </ScalarVariable>
+    <!-- Index 23 -->
+    <ScalarVariable name="ref_kind" valueReference="102" description="Reference: 1 Sine, 2 Step, 3 External" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ReferenceKind" start="1"/>
+    </ScalarVariable>
+    <!-- Index 24 -->
+    <ScalarVariable name="ref_amplitude" valueReference="103" description="Sine amplitude, or step height" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="1"/>
+    </ScalarVariable>
+    <!-- Index 25 -->
+    <ScalarVariable name="ref_frequency" valueReference="104" description="Sine frequency" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" start="0.1"/>
+    </ScalarVariable>
+    <!-- Index 26 -->
+    <ScalarVariable name="ref_offset" valueReference="105" description="Sine offset, or value before the step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <!-- Index 27 -->
+    <ScalarVariable name="ref_step_time" valueReference="106" description="Start of the step rise" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="1"/>
+    </ScalarVariable>
+    <!-- Index 28 -->
+    <ScalarVariable name="ref_rise_time" valueReference="107" description="Duration of the smooth step rise" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.5"/>
+    </ScalarVariable>
+    <!-- Index 29 -->
+    <ScalarVariable name="ref_filter_tau" valueReference="108" description="Time constant of the external-reference filter 1/(tau*s + 1)^4" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.05"/>
+    </ScalarVariable>
+    <!-- Index 30 -->
+    <ScalarVariable name="Kp" valueReference="110" description="PID proportional gain [(rad/s)/rad]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="500"/>
+    </ScalarVariable>
+    <!-- Index 31 -->
+    <ScalarVariable name="Ki" valueReference="111" description="PID integral gain [(rad/s)/(rad*s)]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" start="0"/>
+    </ScalarVariable>
+    <!-- Index 32 -->
+    <ScalarVariable name="Kd" valueReference="112" description="PID derivative gain [(rad/s)/(rad/s)]" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" start="50"/>
+    </ScalarVariable>
+    <!-- Index 33 -->
+    <ScalarVariable name="N_d" valueReference="113" description="PID derivative filter bandwidth" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="100"/>
+    </ScalarVariable>
+    <!-- Index 34 -->
+    <ScalarVariable name="c0" valueReference="120" description="Surface gain c0 (p^2 + c1 p + c0 Hurwitz)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s2" start="280"/>
+    </ScalarVariable>
+    <!-- Index 35 -->
+    <ScalarVariable name="c1" valueReference="121" description="Surface gain c1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="83.5"/>
+    </ScalarVariable>
+    <!-- Index 36 -->
+    <ScalarVariable name="k3" valueReference="122" description="Gain k3 of s2 = s1&apos; + k3*s1 and of u_eq" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="50"/>
+    </ScalarVariable>
+    <!-- Index 37 -->
+    <ScalarVariable name="eta" valueReference="123" description="Switching gain eta = eta0 + eta1 + eta2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s3" start="1000"/>
+    </ScalarVariable>
+    <!-- Index 38 -->
+    <ScalarVariable name="T_hosmc" valueReference="124" description="HOSMC time constant T of u_r&apos; = -T*u_r + v" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="1"/>
+    </ScalarVariable>
+    <!-- Index 39 -->
+    <ScalarVariable name="s2_estimator" valueReference="125" description="HOSMC s2 estimate: 1 Innovation, 2 FiniteDifference" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="S2Estimator" start="1"/>
+    </ScalarVariable>
+    <!-- Index 40 -->
+    <ScalarVariable name="alpha0" valueReference="130" description="EHGO bandwidth (continuous error poles at -alpha0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" start="80"/>
+    </ScalarVariable>
+    <!-- Index 41 -->
+    <ScalarVariable name="lambda1" valueReference="131" description="EHGO polynomial coefficient lambda1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="4"/>
+    </ScalarVariable>
+    <!-- Index 42 -->
+    <ScalarVariable name="lambda2" valueReference="132" description="EHGO polynomial coefficient lambda2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="6"/>
+    </ScalarVariable>
+    <!-- Index 43 -->
+    <ScalarVariable name="lambda3" valueReference="133" description="EHGO polynomial coefficient lambda3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="4"/>
+    </ScalarVariable>
+    <!-- Index 44 -->
+    <ScalarVariable name="lambda4" valueReference="134" description="EHGO polynomial coefficient lambda4" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1"/>
+    </ScalarVariable>
+    <!-- Index 45 -->
+    <ScalarVariable name="diff_tau" valueReference="135" description="Time constant of the SMC&apos;s model-free differentiator" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.02"/>
+    </ScalarVariable>
+    <!-- Index 46 -->
+    <ScalarVariable name="u_max" valueReference="140" description="Pump speed limit (3000 rpm)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="314.16"/>
+    </ScalarVariable>
+    <!-- Index 47 -->
+    <ScalarVariable name="J_nom" valueReference="150" description="Nominal load inertia" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="1"/>
+    </ScalarVariable>
+    <!-- Index 48 -->
+    <ScalarVariable name="D_R_nom" valueReference="151" description="Nominal actuator displacement" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m3/rad" start="4.3831e-6"/>
+    </ScalarVariable>
+    <!-- Index 49 -->
+    <ScalarVariable name="D_p_nom" valueReference="152" description="Nominal pump displacement" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m3/rad" start="1.5438e-7"/>
+    </ScalarVariable>
+    <!-- Index 50 -->
+    <ScalarVariable name="beta_e_nom" valueReference="153" description="Nominal effective bulk modulus" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" start="1.5e9"/>
+    </ScalarVariable>
+    <!-- Index 51 -->
+    <ScalarVariable name="V01_nom" valueReference="154" description="Nominal chamber 1 volume at theta = 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m3" start="4e-5"/>
+    </ScalarVariable>
+    <!-- Index 52 -->
+    <ScalarVariable name="V02_nom" valueReference="155" description="Nominal chamber 2 volume at theta = 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m3" start="4e-5"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="5" dependencies="1 4"/>
+      <Unknown index="6" dependencies="4"/>
+      <Unknown index="7" dependencies="4"/>
+      <Unknown index="8" dependencies="4"/>
+      <Unknown index="9" dependencies="4"/>
+      <Unknown index="10" dependencies="1"/>
+      <Unknown index="11" dependencies="1"/>
+      <Unknown index="12" dependencies="1"/>
+      <Unknown index="13" dependencies="1"/>
+      <Unknown index="14" dependencies="1 4"/>
+      <Unknown index="15" dependencies="1 4"/>
+      <Unknown index="16" dependencies=""/>
+      <Unknown index="17" dependencies="1 4"/>
+      <Unknown index="18" dependencies="1"/>
+      <Unknown index="19" dependencies="1"/>
+      <Unknown index="20" dependencies="1"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="5" dependencies="1 4 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="6" dependencies="4 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="7" dependencies="4 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="8" dependencies="4 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="9" dependencies="4 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="10" dependencies="1 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="11" dependencies="1 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="12" dependencies="1 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="13" dependencies="1 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="14" dependencies="1 4 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="15" dependencies="1 4 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="16" dependencies="21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="17" dependencies="1 4 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="18" dependencies="1 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="19" dependencies="1 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+      <Unknown index="20" dependencies="1 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

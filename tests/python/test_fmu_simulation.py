@@ -1,0 +1,137 @@
+"""Each FMU alone under fmpy's Co-Simulation master (20 s, 10 ms), with physically sensible
+results: finite, in the right direction, within the bounds the physics sets."""
+
+import math
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+from conftest import start_value
+
+STOP_TIME = 20.0
+STEP = 0.01
+
+
+def simulate(path, **kwargs):
+    result = simulate_fmu(
+        str(path),
+        fmi_type="CoSimulation",
+        stop_time=STOP_TIME,
+        step_size=STEP,
+        output_interval=STEP,
+        **kwargs,
+    )
+    # One row per communication point, 0 … 20 s.
+    assert len(result) == round(STOP_TIME / STEP) + 1
+    assert result["time"][-1] == pytest.approx(STOP_TIME)
+    return result
+
+
+def assert_finite(result, names):
+    for name in names:
+        assert np.all(np.isfinite(result[name])), f"{name} is not finite"
+
+
+PLANT_OUTPUTS = [
+    "theta_meas", "p1_meas", "p2_meas", "theta", "omega", "p1", "p2", "load_torque", "zeta4",
+    "q_check1", "q_check2", "q_relief1", "q_relief2",
+]
+
+
+def constant_input(name, value):
+    signal = np.array([(0.0, value), (STOP_TIME, value)], dtype=[("time", np.float64), (name, np.float64)])
+    return signal
+
+
+@pytest.mark.parametrize("pump_speed", [20.0, -20.0])
+def test_plant_under_constant_pump_speed(plant_fmu, pump_speed):
+    result = simulate(plant_fmu, input=constant_input("pump_speed_cmd", pump_speed), output=PLANT_OUTPUTS)
+    assert_finite(result, PLANT_OUTPUTS)
+    theta, p1, p2 = result["theta"], result["p1"], result["p2"]
+    direction = math.copysign(1.0, pump_speed)
+
+    # Positive pump speed pumps oil into chamber 1 and turns θ positive (SPEC §0).
+    i1 = round(1.0 / STEP)
+    assert direction * theta[i1] > 0.1, f"θ(1 s) = {theta[i1]} for u = {pump_speed}"
+    # Ideal flow balance, an upper bound on the speed: ω ≤ D_p·|u| / D_R.
+    ideal_speed = start_value(plant_fmu, "D_p") * abs(pump_speed) / start_value(plant_fmu, "D_R")
+    assert direction * theta[i1] < 1.05 * ideal_speed * 1.0
+
+    # It runs into the end stop, which holds (k_es = 1e5 N·m/rad: well under 0.05 rad deep).
+    theta_max = start_value(plant_fmu, "theta_max")
+    assert direction * theta[-1] > theta_max - 0.05
+    assert np.max(np.abs(theta)) < theta_max + 0.05
+
+    # Pressures stay physical: above about −P_cr (check valves), below P_set + margin (relief).
+    p_set, p_cr = start_value(plant_fmu, "P_set"), start_value(plant_fmu, "P_cr")
+    bar = 1e5
+    for p in (p1, p2):
+        assert np.min(p) > -1 * bar
+        assert np.max(p) < p_set + 5 * bar
+    assert np.min(np.minimum(p1, p2)) > -p_cr - 0.2 * bar
+
+    # Held at the stop, the pump flow leaks across the ports: ΔP = D_p·u / k_lk (valves closed
+    # at ±18.5 bar for |u| = 20 rad/s), in the direction of u.
+    dp_expected = start_value(plant_fmu, "D_p") * pump_speed / start_value(plant_fmu, "k_lk")
+    assert abs(dp_expected) < p_set  # the relief valves stay closed, the formula holds
+    dp_end = p1[-1] - p2[-1]
+    assert dp_end == pytest.approx(dp_expected, rel=0.05)
+
+    # Sensors: the encoder quantises θ (σ_θ = 0 by default); pressure noise σ_P = 0.05 bar.
+    q = 2 * math.pi / start_value(plant_fmu, "enc_counts")
+    if start_value(plant_fmu, "sigma_theta") == 0.0:
+        assert np.max(np.abs(result["theta_meas"] - theta)) <= q / 2 + 1e-12
+    sigma_p = start_value(plant_fmu, "sigma_p")
+    assert np.max(np.abs(result["p1_meas"] - p1)) <= 6 * sigma_p + 1e-9
+    if sigma_p > 0:
+        noise = result["p1_meas"] - p1
+        assert 0.5 * sigma_p < np.std(noise) < 1.5 * sigma_p
+
+
+def test_plant_at_rest_holds_the_payload(plant_fmu):
+    """u = 0 with the default payload: the initial pressures hold it, θ stays put."""
+    result = simulate(plant_fmu, input=constant_input("pump_speed_cmd", 0.0), output=PLANT_OUTPUTS)
+    assert_finite(result, PLANT_OUTPUTS)
+    theta0 = start_value(plant_fmu, "theta0")
+    # Leakage lets a loaded actuator creep slowly; over 20 s it must stay within a few degrees.
+    assert np.max(np.abs(result["theta"] - theta0)) < math.radians(5)
+    # The load torque is the payload through the drum: T_L = F·r.
+    expected_torque = start_value(plant_fmu, "payload_force") * start_value(plant_fmu, "r")
+    assert result["load_torque"][-1] == pytest.approx(expected_torque, rel=1e-9, abs=1e-12)
+
+
+CONTROLLER_OUTPUTS = [
+    "pump_speed_cmd", "theta_ref", "zeta1_hat", "zeta2_hat", "zeta3_hat", "zeta4_hat", "s1",
+    "s2_hat", "u_r",
+]
+
+
+@pytest.mark.parametrize("controller", [1, 2, 3, 4], ids=["PID", "SMC", "SMC_EHGO", "HOSMC_EHGO"])
+def test_controller_with_constant_inputs(controller_fmu, controller):
+    start_values = {
+        "controller": controller,
+        "theta_meas": 0.0,
+        "p1_meas": 10e5,
+        "p2_meas": 10e5,
+        "theta_ref_ext": 0.0,
+    }
+    result = simulate(controller_fmu, start_values=start_values, output=CONTROLLER_OUTPUTS)
+    assert_finite(result, CONTROLLER_OUTPUTS)
+    u = result["pump_speed_cmd"]
+    u_max = start_value(controller_fmu, "u_max")
+    assert np.max(np.abs(u)) <= u_max * (1 + 1e-12)
+    # The plant does not move while the reference does: the controller must ask for motion.
+    assert np.max(np.abs(u)) > 1.0
+
+    # The default reference is the sine x1d = A·sin(2πf·t) + offset (SPEC §3.1).
+    if start_value(controller_fmu, "ref_kind") == 1:
+        a = start_value(controller_fmu, "ref_amplitude")
+        f = start_value(controller_fmu, "ref_frequency")
+        offset = start_value(controller_fmu, "ref_offset")
+        expected = a * np.sin(2 * np.pi * f * result["time"]) + offset
+        assert np.max(np.abs(result["theta_ref"] - expected)) < 1e-9
+
+    # With y ≡ 0 the observer's position estimate converges to the measurement.
+    if controller in (3, 4):
+        assert abs(result["zeta1_hat"][-1]) < 1e-3

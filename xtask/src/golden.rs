@@ -1,0 +1,61 @@
+//! The committed `modelDescription/golden/<id>.xml` files: what the rendered interface of each
+//! FMU looks like, so that interface changes show up in review. `cargo xtask golden` rewrites
+//! them; the test below fails when they drift from the tables.
+
+use anyhow::Context;
+
+use crate::fmus;
+use crate::paths::repo_root;
+
+/// The rendered XML of every FMU with its golden path: `(relative path, xml)`.
+pub fn rendered() -> anyhow::Result<Vec<(String, String)>> {
+    fmus::all()
+        .iter()
+        .map(|f| {
+            let xml = model_description::render(f.model_info()?)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", f.identifier))?;
+            Ok((f.golden_path(), xml))
+        })
+        .collect()
+}
+
+/// `cargo xtask golden`: rewrites the golden files from the tables.
+pub fn write() -> anyhow::Result<()> {
+    for (path, xml) in rendered()? {
+        let full = repo_root().join(&path);
+        if let Some(dir) = full.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
+        let old = std::fs::read_to_string(&full).ok();
+        std::fs::write(&full, &xml).with_context(|| format!("writing {}", full.display()))?;
+        let what = match old {
+            None => "created",
+            Some(old) if old == xml => "unchanged",
+            Some(_) => "updated",
+        };
+        println!("{what} {path}");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn golden_model_descriptions_match_the_tables() {
+        let mut stale = Vec::new();
+        for (path, xml) in rendered().unwrap() {
+            match std::fs::read_to_string(repo_root().join(&path)) {
+                Ok(golden) if golden == xml => {}
+                Ok(_) => stale.push(format!("{path} differs from the rendered table")),
+                Err(e) => stale.push(format!("{path} cannot be read: {e}")),
+            }
+        }
+        assert!(
+            stale.is_empty(),
+            "{}\nThe interface changed: run `cargo xtask golden` and review the diff.",
+            stale.join("\n")
+        );
+    }
+}

@@ -1,0 +1,98 @@
+//! `cargo xtask test`: the whole test suite, in order, stopping at the first failure.
+//!
+//! 1. `cargo fmt --all --check`
+//! 2. `cargo clippy --workspace --all-targets -- -D warnings`
+//! 3. `cargo xtask package`, then a second packaging compared byte for byte (reproducibility)
+//! 4. `cargo test --workspace` (includes the golden-file test in xtask)
+//! 5. the Python verification: `scripts/setup_venv.sh` (venv with pinned fmpy, xmllint), then
+//!    `pytest tests/python` against the packaged FMUs (fmpy validate, XSD, simulate)
+
+use std::time::Instant;
+
+use anyhow::bail;
+
+use crate::package::{check_reproducible, fmu_dir, package};
+use crate::paths::repo_root;
+use crate::run::{cargo, run, status_of};
+
+struct Step {
+    name: &'static str,
+    action: fn() -> anyhow::Result<()>,
+}
+
+const STEPS: &[Step] = &[
+    Step {
+        name: "format (cargo fmt --check)",
+        action: || cargo(&["fmt", "--all", "--check"]),
+    },
+    Step {
+        name: "lints (cargo clippy -D warnings)",
+        action: || cargo(&["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]),
+    },
+    Step {
+        name: "package FMUs",
+        action: || package(&fmu_dir()).map(|_| ()),
+    },
+    Step {
+        name: "reproducible packaging",
+        action: check_reproducible,
+    },
+    Step {
+        name: "Rust tests (cargo test --workspace)",
+        action: || cargo(&["test", "--workspace"]),
+    },
+    Step {
+        name: "Python environment (scripts/setup_venv.sh)",
+        action: || run("bash", &["scripts/setup_venv.sh"]),
+    },
+    Step {
+        name: "FMU verification with fmpy (pytest tests/python)",
+        action: python_tests,
+    },
+];
+
+fn python_tests() -> anyhow::Result<()> {
+    let python = repo_root().join(".venv/bin/python");
+    let fmus = fmu_dir();
+    let status = status_of(
+        &python.to_string_lossy(),
+        &["-m", "pytest", "tests/python", "-v", "-p", "no:cacheprovider"],
+        &[("EHRA_FMU_DIR", fmus.as_os_str())],
+    )?;
+    match status.code() {
+        Some(0) => Ok(()),
+        // pytest's "no tests were collected": a suite that checks nothing is a failure.
+        Some(5) => bail!("pytest collected no tests in tests/python"),
+        _ => bail!("pytest failed ({status})"),
+    }
+}
+
+pub fn run_all() -> anyhow::Result<()> {
+    let started = Instant::now();
+    let mut timings = Vec::new();
+    for (i, step) in STEPS.iter().enumerate() {
+        println!("\n=== xtask test [{}/{}]: {}", i + 1, STEPS.len(), step.name);
+        let t = Instant::now();
+        if let Err(e) = (step.action)() {
+            eprintln!(
+                "\nxtask test: FAILED at step {}/{} ({}) after {:.0} s: {e:#}",
+                i + 1,
+                STEPS.len(),
+                step.name,
+                started.elapsed().as_secs_f64()
+            );
+            std::process::exit(1);
+        }
+        timings.push((step.name, t.elapsed().as_secs_f64()));
+    }
+    println!();
+    for (name, secs) in &timings {
+        println!("  {secs:>7.1} s  {name}");
+    }
+    println!(
+        "xtask test: all {} steps passed in {:.0} s",
+        STEPS.len(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
