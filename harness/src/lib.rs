@@ -3,7 +3,9 @@
 //! fixed-step algorithm ordered by the FMUs' declared dependencies, and records CSV files.
 
 pub mod algorithm;
+pub mod cli;
 pub mod fmu;
+pub mod paper;
 pub mod plan;
 pub mod recorder;
 pub mod run;

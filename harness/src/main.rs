@@ -1,1 +1,109 @@
-fn main() {}
+//! The `harness` command line: run one scenario, run the paper's study, inspect an FMU or system,
+//! write the closed-loop SSP.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use harness::cli;
+use harness::plan::Override;
+
+/// harness: an FMI 2.0 Co-Simulation master for FMUs wired by an SSP 1.0 system file.
+///
+/// It loads `.fmu` files through their C API, as any FMI tool does, steps them with a fixed
+/// communication step in the order their declared dependencies require, and writes CSV files
+/// (the `fmpy simulate` layout: "time" then `<instance>.<variable>` columns).
+///
+/// Typical use:
+///   cargo xtask package                      # builds target/fmu/*.fmu and ehra_closed_loop.ssp
+///   harness run scenarios/S1.toml -o s1.csv  # one scenario
+///   harness paper                            # every scenario × every controller → results/paper/
+///   harness info target/fmu/ehra_plant.fmu   # what an FMU exposes
+#[derive(Parser)]
+#[command(name = "harness", version, verbatim_doc_comment)]
+struct Cli {
+    /// Show FMU log messages (-v) and the master's own progress messages (-vv).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one scenario file (TOML; see scenarios/README.md) and write its CSV.
+    Run {
+        /// The scenario file, e.g. scenarios/S1.toml.
+        scenario: PathBuf,
+        /// Where to write the CSV [default: <scenario name>.csv in the current directory].
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+        /// Override a parameter or input start value after everything else, e.g.
+        /// `--set controller.controller=4` or `--set controller.controller=HOSMC_EHGO`. Repeatable.
+        #[arg(long = "set", value_name = "INSTANCE.VARIABLE=VALUE")]
+        overrides: Vec<Override>,
+    },
+    /// Reproduce the paper's study: every scenario in the scenarios directory with each of the
+    /// four controllers (pid, smc, smc_ehgo, hosmc_ehgo), then metrics, report and plots.
+    Paper {
+        /// Directory holding the scenario files.
+        #[arg(long, default_value = "scenarios")]
+        scenarios: PathBuf,
+        /// Output directory: <scenario>/<controller>.csv, metrics.json, report.md, plots/.
+        #[arg(long, default_value = "results/paper")]
+        out: PathBuf,
+        /// Parallel runs [default: number of cores].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Only these scenarios (ids such as S1, E2x). Repeatable.
+        #[arg(long = "only")]
+        only: Vec<String>,
+    },
+    /// Print the variables of an FMU (or the components and connections of a .ssp/.ssd).
+    Info {
+        /// A .fmu, .ssp or .ssd file.
+        file: PathBuf,
+    },
+    /// Write the paper's closed loop as an SSP 1.0 archive (what `cargo xtask package` does).
+    WriteSsp {
+        #[arg(long, default_value = "target/fmu/ehra_plant.fmu")]
+        plant: PathBuf,
+        #[arg(long, default_value = "target/fmu/ehra_controller.fmu")]
+        controller: PathBuf,
+        #[arg(short, long, default_value = "target/fmu/ehra_closed_loop.ssp")]
+        out: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let args = Cli::parse();
+    cli::init_logging(args.verbose);
+    let result = match args.command {
+        Command::Run {
+            scenario,
+            out,
+            overrides,
+        } => cli::run_one(&scenario, out.as_deref(), &overrides, args.verbose > 0),
+        Command::Paper {
+            scenarios,
+            out,
+            jobs,
+            only,
+        } => cli::paper(&scenarios, &out, jobs, &only, args.verbose > 0),
+        Command::Info { file } => cli::info(&file),
+        Command::WriteSsp {
+            plant,
+            controller,
+            out,
+        } => harness::ssp::write_closed_loop_ssp(&plant, &controller, &out)
+            .map(|()| println!("wrote {}", out.display())),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,153 @@
+//! The commands behind the `harness` binary (kept in the library so tests and xtask can call them).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Result, bail};
+
+use crate::fmu::archive::UnpackedFmu;
+use crate::plan::{Override, build_plan};
+use crate::scenario::ScenarioFile;
+use crate::system::LoadedSystem;
+
+pub use crate::paper::paper;
+
+/// A minimal `log` backend writing to stderr: warnings always, FMU messages with -v, master
+/// progress with -vv.
+struct StderrLogger {
+    level: log::LevelFilter,
+}
+
+impl log::Log for StderrLogger {
+    fn enabled(&self, m: &log::Metadata<'_>) -> bool {
+        m.level() <= self.level
+    }
+    fn log(&self, r: &log::Record<'_>) {
+        if self.enabled(r.metadata()) {
+            let _ = writeln!(
+                std::io::stderr().lock(),
+                "[{} {}] {}",
+                r.level(),
+                r.target(),
+                r.args()
+            );
+        }
+    }
+    fn flush(&self) {}
+}
+
+pub fn init_logging(verbose: u8) {
+    let level = match verbose {
+        0 => log::LevelFilter::Warn,
+        1 => log::LevelFilter::Info,
+        _ => log::LevelFilter::Debug,
+    };
+    if log::set_logger(Box::leak(Box::new(StderrLogger { level }))).is_ok() {
+        log::set_max_level(level);
+    }
+}
+
+/// `harness run`.
+pub fn run_one(scenario: &Path, out: Option<&Path>, overrides: &[Override], logging: bool) -> Result<()> {
+    let sc = ScenarioFile::load(scenario)?;
+    let system = LoadedSystem::load(&sc.system_path())?;
+    let plan = build_plan(&system, &sc, overrides)?;
+    let out = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from(format!("{}.csv", sc.id())));
+    let t = std::time::Instant::now();
+    let report = crate::run::execute(&plan, &out, logging)?;
+    match report.error {
+        None => {
+            println!(
+                "{}: {} steps of {} s, {} columns → {} ({:.3} s)",
+                sc.id(),
+                plan.n_steps,
+                plan.step,
+                plan.columns.len(),
+                report.csv.display(),
+                t.elapsed().as_secs_f64()
+            );
+            Ok(())
+        }
+        Some(e) => bail!(
+            "{e}\n(the run stopped after {} steps; what it computed is in {})",
+            report.steps_done,
+            report.csv.display()
+        ),
+    }
+}
+
+/// `harness info`.
+pub fn info(file: &Path) -> Result<()> {
+    let ext = file
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    if ext == "ssp" || ext == "ssd" {
+        let sys = crate::ssp::read_system(file)?;
+        println!("system \"{}\" ({})", sys.name, file.display());
+        for c in &sys.components {
+            println!(
+                "  component {} ← {} ({} bound parameters)",
+                c.name,
+                c.source,
+                c.parameters.len()
+            );
+            for (n, v) in &c.parameters {
+                println!("      {n} = {v}");
+            }
+        }
+        for c in &sys.connections {
+            println!(
+                "  {}.{} → {}.{}",
+                c.start_element, c.start_connector, c.end_element, c.end_connector
+            );
+        }
+        let e = sys.default_experiment;
+        println!(
+            "  experiment: start {:?} stop {:?} step {:?}",
+            e.start_time, e.stop_time, e.step_size
+        );
+        return Ok(());
+    }
+    let fmu = UnpackedFmu::open(file)?;
+    let md = &fmu.model_description;
+    println!(
+        "{} (modelIdentifier {}, guid {})",
+        md.model_name, md.model_identifier, md.guid
+    );
+    println!(
+        "{:<22} {:>4} {:<12} {:<11} {:<11} {:>14} unit",
+        "name", "vr", "causality", "variability", "type", "start"
+    );
+    for v in &md.variables {
+        let start = v.start.as_ref().map(|s| s.to_string()).unwrap_or_default();
+        println!(
+            "{:<22} {:>4} {:<12} {:<11} {:<11} {:>14} {}",
+            v.name,
+            v.value_reference,
+            v.causality.to_string(),
+            format!("{:?}", v.variability).to_lowercase(),
+            v.var_type.to_string(),
+            start,
+            v.unit.as_deref().unwrap_or("")
+        );
+    }
+    for o in &md.outputs {
+        let deps = match &o.dependencies {
+            None => "all inputs (not declared)".to_string(),
+            Some(d) if d.is_empty() => "none".into(),
+            Some(d) => d
+                .iter()
+                .map(|&i| md.variables[i].name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        };
+        println!(
+            "  output {} depends directly on: {deps}",
+            md.variables[o.variable].name
+        );
+    }
+    Ok(())
+}

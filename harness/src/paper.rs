@@ -1,0 +1,270 @@
+//! `harness paper`: every scenario of the scenarios directory × the four controllers, run in
+//! parallel (each run has its own FMU instances; each FMU is unpacked and loaded once), written as
+//! `<out>/<scenario>/<controller>.csv`, then handed to [`crate::study::write_study`].
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+
+use crate::fmu::{Causality, Value};
+use crate::plan::{Override, Plan, build_plan};
+use crate::run::{RunReport, execute};
+use crate::scenario::ScenarioFile;
+use crate::study::{StudyMeta, read_csv, write_study};
+use crate::system::LoadedSystem;
+
+/// Controller ids of the study and their value of the controller FMU's `controller` parameter.
+pub const CONTROLLERS: &[(&str, i32)] = &[("pid", 1), ("smc", 2), ("smc_ehgo", 3), ("hosmc_ehgo", 4)];
+
+/// Assumptions that shape the results (SPEC [A]/[N] items), reported with them.
+const ASSUMPTIONS: &[&str] = &[
+    "Co-simulation with a 10 ms communication step; at t_k the master reads the plant outputs, sets the controller inputs, reads pump_speed_cmd and sets it as the plant input, then steps both FMUs (SPEC §4). The command is held over [t_k, t_k+1).",
+    "Payloads are forces through a drum of r = 0.02 m: 50 N → 1 N·m, 1000 N → 20 N·m, 100 N → 2 N·m (SPEC §1.2.6).",
+    "D_R = 27.54 cc/rev; viscous friction B = 10 N·m·s/rad; one lumped cross-port leakage (SPEC §1.2).",
+    "Reference amplitude 1 rad (the paper gives none); metrics exclude the first 2 s.",
+    "Sliding-surface gains read as c1 = 83.5, c0 = 280 (simulation) and c1 = 40, c0 = 300, k3 = 25 (experiments) (SPEC §3.4).",
+    "E1/E2 run against the same simulated plant; the exp-like variants E1x/E2x add Coulomb friction T_c = 1 N·m and the payload inertia.",
+    "Sensors: 20000-count encoder, pressure noise σ = 0.05 bar from a seeded PRNG (seed 1): runs are reproducible bit for bit.",
+];
+
+struct Job {
+    scenario: usize,
+    controller: &'static str,
+    plan: Plan,
+    csv: PathBuf,
+}
+
+/// The scenario files of `dir` (every `*.toml`), sorted by name.
+pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read the scenarios directory {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        bail!("no scenario files (*.toml) in {}", dir.display());
+    }
+    Ok(files)
+}
+
+pub fn paper(
+    scenarios_dir: &Path,
+    out: &Path,
+    jobs: Option<usize>,
+    only: &[String],
+    logging: bool,
+) -> Result<()> {
+    let t0 = Instant::now();
+    let mut scenarios = Vec::new();
+    for f in scenario_files(scenarios_dir)? {
+        let sc = ScenarioFile::load(&f)?;
+        if only.is_empty() || only.iter().any(|o| *o == sc.id()) {
+            scenarios.push(sc);
+        }
+    }
+    if scenarios.is_empty() {
+        bail!(
+            "none of the scenarios in {} matches --only {}",
+            scenarios_dir.display(),
+            only.join(" ")
+        );
+    }
+    // Load each distinct system once.
+    let mut systems: Vec<(PathBuf, LoadedSystem)> = Vec::new();
+    for sc in &scenarios {
+        let p = sc.system_path();
+        if !systems.iter().any(|(q, _)| *q == p) {
+            if !p.exists() {
+                bail!(
+                    "{}: the system file {} does not exist (run `cargo xtask package` first: it writes target/fmu/*.fmu and ehra_closed_loop.ssp)",
+                    sc.path.display(),
+                    p.display()
+                );
+            }
+            systems.push((p.clone(), LoadedSystem::load(&p)?));
+        }
+    }
+    let system_of = |sc: &ScenarioFile| {
+        &systems
+            .iter()
+            .find(|(q, _)| *q == sc.system_path())
+            .expect("loaded above")
+            .1
+    };
+
+    let mut work = Vec::new();
+    for (si, sc) in scenarios.iter().enumerate() {
+        for &(cid, value) in CONTROLLERS {
+            let ov = Override {
+                instance: "controller".into(),
+                variable: "controller".into(),
+                value: Value::Integer(value),
+            };
+            let plan = build_plan(system_of(sc), sc, &[ov])
+                .with_context(|| format!("scenario {} with {cid}", sc.id()))?;
+            let csv = out.join(sc.id()).join(format!("{cid}.csv"));
+            work.push(Job {
+                scenario: si,
+                controller: cid,
+                plan,
+                csv,
+            });
+        }
+    }
+
+    let n_jobs = jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let bar = indicatif::ProgressBar::new(work.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs {msg}")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix("paper");
+    let next = AtomicUsize::new(0);
+    let reports: Mutex<Vec<Option<Result<RunReport, String>>>> =
+        Mutex::new((0..work.len()).map(|_| None).collect());
+    let t_runs = Instant::now();
+    std::thread::scope(|s| {
+        for _ in 0..n_jobs.min(work.len()) {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(job) = work.get(i) else { break };
+                    let r = execute(&job.plan, &job.csv, logging).map_err(|e| format!("{e:#}"));
+                    bar.set_message(format!("{}/{}", scenarios[job.scenario].id(), job.controller));
+                    bar.inc(1);
+                    reports.lock().expect("no panics while holding the lock")[i] = Some(r);
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let run_secs = t_runs.elapsed().as_secs_f64();
+    let reports = reports.into_inner().expect("threads joined");
+
+    let mut runs = Vec::new();
+    let mut failures = Vec::new();
+    for (job, r) in work.iter().zip(reports) {
+        let id = scenarios[job.scenario].id();
+        match r.expect("every job ran") {
+            Err(e) => failures.push(format!("{id}/{}: {e}", job.controller)),
+            Ok(rep) => {
+                if let Some(e) = &rep.error {
+                    failures.push(format!(
+                        "{id}/{}: {e} (partial results: {})",
+                        job.controller,
+                        rep.csv.display()
+                    ));
+                }
+                let mut series = read_csv(&rep.csv, &id, job.controller)?;
+                series.complete &= rep.complete;
+                runs.push(series);
+            }
+        }
+    }
+    for f in &failures {
+        eprintln!("run failed: {f}");
+    }
+    println!(
+        "{} runs ({} scenarios × {} controllers) in {:.2} s on {} threads",
+        work.len(),
+        scenarios.len(),
+        CONTROLLERS.len(),
+        run_secs,
+        n_jobs
+    );
+
+    let meta = study_meta(
+        &scenarios,
+        &work,
+        &systems.iter().map(|(_, s)| s).collect::<Vec<_>>(),
+    );
+    let summary = write_study(out, &runs, &meta)?;
+    println!(
+        "study: {} and {} ({} plots) in {:.2} s; total {:.2} s",
+        summary.metrics_json.display(),
+        summary.report_md.display(),
+        summary.plots.len(),
+        summary.elapsed.as_secs_f64(),
+        t0.elapsed().as_secs_f64()
+    );
+    if !failures.is_empty() {
+        bail!(
+            "{} of {} runs failed (see above); the study reports them as incomplete",
+            failures.len(),
+            work.len()
+        );
+    }
+    Ok(())
+}
+
+fn study_meta(scenarios: &[ScenarioFile], work: &[Job], systems: &[&LoadedSystem]) -> StudyMeta {
+    let mut meta = StudyMeta {
+        assumptions: ASSUMPTIONS.iter().map(|s| s.to_string()).collect(),
+        ..Default::default()
+    };
+    // The FMUs' parameter defaults (start values) ...
+    if let Some(sys) = systems.first() {
+        for (c, fmu) in sys.structure.components.iter().zip(&sys.fmus) {
+            for v in &fmu.model_description().variables {
+                if v.causality == Causality::Parameter {
+                    if let Some(s) = &v.start {
+                        let unit = v.unit.as_deref().map(|u| format!(" {u}")).unwrap_or_default();
+                        meta.parameters
+                            .insert(format!("{}.{}", c.name, v.name), format!("{s}{unit} (default)"));
+                    }
+                }
+            }
+        }
+    }
+    // ... and what each scenario sets on top of them.
+    for (si, sc) in scenarios.iter().enumerate() {
+        let Some(job) = work.iter().find(|j| j.scenario == si) else {
+            continue;
+        };
+        let mut set: BTreeMap<String, String> = BTreeMap::new();
+        for ip in &job.plan.instances {
+            for s in &ip.settings {
+                if !(ip.name == "controller" && s.name == "controller") {
+                    set.insert(format!("{}.{}", ip.name, s.name), s.value.to_string());
+                }
+            }
+        }
+        for inp in &sc.scenario.inputs {
+            let pts: Vec<String> = inp
+                .points
+                .get_ref()
+                .iter()
+                .map(|(t, v)| format!("{v} from {t} s"))
+                .collect();
+            set.insert(
+                inp.variable.get_ref().clone(),
+                format!("schedule: {}", pts.join(", ")),
+            );
+        }
+        let settings: Vec<String> = set.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        let figures = if sc.scenario.figures.is_empty() {
+            "-".to_string()
+        } else {
+            sc.scenario.figures.join(", ")
+        };
+        meta.scenarios.insert(
+            sc.id(),
+            format!(
+                "{} (paper figures {figures}; {} s, step {} s). Settings: {}",
+                sc.scenario.description,
+                job.plan.stop_time() - job.plan.start_time,
+                job.plan.step,
+                settings.join("; ")
+            ),
+        );
+    }
+    meta
+}
