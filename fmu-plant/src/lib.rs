@@ -4,14 +4,18 @@
 //!
 //! In-process use goes through [`Plant`]; the FMU goes through [`PlantFmu`].
 
+#![forbid(unsafe_code)]
+
 pub mod dynamics;
+pub mod fmu;
 pub mod hydraulics;
 pub mod mechanics;
 pub mod params;
+pub mod plant;
 pub mod sensors;
 pub mod solver;
+pub mod variables;
 
+pub use fmu::PlantFmu;
 pub use params::PlantParams;
-pub mod plant;
-
 pub use plant::{Plant, PlantOutputs};

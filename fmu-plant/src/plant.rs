@@ -164,6 +164,11 @@ impl Plant {
         &self.params
     }
 
+    /// Sets the time of the current state (the FMU's start time); the model itself is autonomous.
+    pub fn set_start_time(&mut self, t0: f64) {
+        self.time = t0;
+    }
+
     /// Time reached by the last step (0 after [`Plant::new`]).
     pub fn time(&self) -> f64 {
         self.time

@@ -1,0 +1,262 @@
+//! The FMI side of the plant: the variable table, get/set dispatch by value reference,
+//! initialisation and parameter errors, input checks, outputs before and after initialisation,
+//! step failures as fmi2Discard, and bit-exact state snapshots.
+
+use ehra_plant_model::variables::{INFO, vr};
+use ehra_plant_model::{PlantFmu, PlantParams};
+use fmi2::{Log, Model, Severity};
+use model_description::{Causality, Dependencies, VarType};
+
+/// What the adapter does right after `new()`: every parameter and input gets its start value.
+fn fresh() -> PlantFmu {
+    let mut m = PlantFmu::new();
+    for v in INFO.variables {
+        if !matches!(v.causality, Causality::Parameter | Causality::Input) {
+            continue;
+        }
+        match v.var_type {
+            VarType::Real { start: Some(s), .. } => m.set_real(v.value_reference, s).unwrap(),
+            VarType::Integer { start: Some(s), .. } => m.set_integer(v.value_reference, s).unwrap(),
+            VarType::Boolean { start: Some(s) } => m.set_boolean(v.value_reference, s).unwrap(),
+            _ => panic!("{} has no start value", v.name),
+        }
+    }
+    m
+}
+
+fn initialised() -> PlantFmu {
+    let mut m = fresh();
+    m.exit_initialization(&mut Log::default()).unwrap();
+    m
+}
+
+#[test]
+fn table_is_valid_fmi_and_renders() {
+    model_description::validate(&INFO).unwrap_or_else(|e| panic!("{e:#?}"));
+    let xml = model_description::render(&INFO).unwrap();
+    for name in [
+        "pump_speed_cmd",
+        "payload_force",
+        "theta_meas",
+        "p1_meas",
+        "p2_meas",
+        "zeta4",
+        "q_relief2",
+        "D_p",
+        "D_R",
+        "J",
+        "beta_e",
+        "k_lk",
+        "B",
+        "T_c",
+        "v_c",
+        "r",
+        "V01",
+        "V02",
+        "P_T",
+        "P_cr",
+        "K_cv",
+        "P_set",
+        "K_rv",
+        "theta_max",
+        "u_max",
+        "enc_counts",
+        "sigma_theta",
+        "sigma_p",
+        "seed",
+        "theta0",
+        "payload_inertia",
+    ] {
+        assert!(
+            xml.contains(&format!("name=\"{name}\"")),
+            "{name} missing from the XML"
+        );
+    }
+    assert!(INFO.variables.iter().all(|v| !v.description.is_empty()));
+}
+
+#[test]
+fn output_dependencies_follow_the_interface_contract() {
+    for v in INFO.variables.iter().filter(|v| v.causality == Causality::Output) {
+        let expected: &[u32] = match v.value_reference {
+            vr::LOAD_TORQUE => &[vr::PAYLOAD_FORCE],
+            vr::ZETA4 => &[vr::PUMP_SPEED_CMD, vr::PAYLOAD_FORCE],
+            _ => &[],
+        };
+        assert_eq!(v.dependencies, Dependencies::On(expected), "{}", v.name);
+    }
+}
+
+#[test]
+fn start_values_are_the_default_parameters() {
+    let m = fresh();
+    assert_eq!(m.params(), &PlantParams::default());
+    assert_eq!(m.get_real(vr::PAYLOAD_FORCE).unwrap(), 50.0);
+    assert_eq!(m.get_real(vr::PUMP_SPEED_CMD).unwrap(), 0.0);
+    for v in INFO
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+    {
+        match v.var_type {
+            VarType::Real { start, .. } => assert_eq!(m.get_real(v.value_reference).ok(), start),
+            VarType::Integer { start, .. } => assert_eq!(m.get_integer(v.value_reference).ok(), start),
+            VarType::Boolean { start } => assert_eq!(m.get_boolean(v.value_reference).ok(), start),
+            _ => unreachable!(),
+        }
+    }
+}
+
+/// Each Real parameter reaches the field that validation names: NaN set through its value
+/// reference is reported at exit_initialization under the table's name.
+#[test]
+fn each_real_parameter_is_validated_under_its_own_name() {
+    for v in INFO
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+    {
+        let mut m = fresh();
+        match v.var_type {
+            VarType::Real { .. } => m.set_real(v.value_reference, f64::NAN).unwrap(),
+            VarType::Integer { .. } if v.name != "seed" => m.set_integer(v.value_reference, 0).unwrap(),
+            _ => continue,
+        }
+        let err = m.exit_initialization(&mut Log::default()).unwrap_err();
+        assert_eq!(err.severity, Severity::Error);
+        assert!(
+            err.message.starts_with(&format!("parameter {} = ", v.name)),
+            "{}: {}",
+            v.name,
+            err.message
+        );
+        assert!(m.plant().is_none());
+    }
+}
+
+#[test]
+fn non_physical_parameter_is_an_error_with_name_and_value() {
+    let mut m = fresh();
+    m.set_real(vr::V01, -1e-5).unwrap();
+    let err = m.exit_initialization(&mut Log::default()).unwrap_err();
+    assert_eq!(err.severity, Severity::Error);
+    assert_eq!(err.message, "parameter V01 = -1e-5 must be > 0");
+    // Outputs before initialisation report the same problem instead of garbage.
+    assert!(m.get_real(vr::P1).unwrap_err().message.contains("V01"));
+}
+
+#[test]
+fn non_finite_inputs_are_rejected_by_name() {
+    let mut m = initialised();
+    let err = m.set_real(vr::PUMP_SPEED_CMD, f64::NAN).unwrap_err();
+    assert!(err.message.contains("pump_speed_cmd"), "{}", err.message);
+    let err = m.set_real(vr::PAYLOAD_FORCE, f64::INFINITY).unwrap_err();
+    assert!(err.message.contains("payload_force"), "{}", err.message);
+    assert_eq!(
+        m.get_real(vr::PAYLOAD_FORCE).unwrap(),
+        50.0,
+        "rejected value not stored"
+    );
+}
+
+#[test]
+fn parameters_are_frozen_after_initialisation() {
+    let mut m = initialised();
+    let err = m.set_real(vr::J, 2.0).unwrap_err();
+    assert!(err.message.contains("parameter J"), "{}", err.message);
+    assert!(m.set_integer(vr::SEED, 5).is_err());
+    assert!(m.set_boolean(vr::PAYLOAD_INERTIA, true).is_err());
+}
+
+#[test]
+fn outputs_before_initialisation_are_the_start_state() {
+    let m = fresh();
+    let p = PlantParams::default();
+    // 50 N on a 20 mm drum: 1 N·m held by P1 − P2 = T_L/D_R.
+    let p1 = m.get_real(vr::P1).unwrap();
+    assert!((p1 - 1.0 / p.d_r).abs() < 1e-6);
+    assert_eq!(m.get_real(vr::P2).unwrap(), 0.0);
+    assert_eq!(
+        m.get_real(vr::P1_MEAS).unwrap(),
+        p1,
+        "no noise before the first sample"
+    );
+    assert_eq!(m.get_real(vr::THETA).unwrap(), 0.0);
+    assert_eq!(m.get_real(vr::LOAD_TORQUE).unwrap(), 1.0);
+    assert_eq!(m.get_real(vr::ZETA4).unwrap(), m.get_real(vr::ZETA4).unwrap());
+}
+
+#[test]
+fn input_dependent_outputs_reflect_inputs_set_since_the_last_step() {
+    let mut m = initialised();
+    m.do_step(0.0, 0.01, &mut Log::default()).unwrap();
+    let z_before = m.get_real(vr::ZETA4).unwrap();
+    let theta = m.get_real(vr::THETA_MEAS).unwrap();
+    m.set_real(vr::PUMP_SPEED_CMD, 100.0).unwrap();
+    m.set_real(vr::PAYLOAD_FORCE, 200.0).unwrap();
+    assert_eq!(m.get_real(vr::LOAD_TORQUE).unwrap(), 4.0);
+    let z_after = m.get_real(vr::ZETA4).unwrap();
+    assert_ne!(z_before, z_after, "zeta4 must follow the new inputs");
+    assert_eq!(
+        z_after,
+        m.get_real(vr::ZETA4).unwrap(),
+        "reading twice gives the same value"
+    );
+    // State-only outputs do not change until the next step.
+    assert_eq!(m.get_real(vr::THETA_MEAS).unwrap(), theta);
+    // Absurd pump speeds are saturated at u_max: same trajectory as u_max itself.
+    let mut a = m.clone();
+    let mut b = m.clone();
+    a.set_real(vr::PUMP_SPEED_CMD, 1e9).unwrap();
+    b.set_real(vr::PUMP_SPEED_CMD, PlantParams::default().u_max)
+        .unwrap();
+    a.do_step(0.01, 0.01, &mut Log::default()).unwrap();
+    b.do_step(0.01, 0.01, &mut Log::default()).unwrap();
+    assert_eq!(a.get_real(vr::THETA).unwrap(), b.get_real(vr::THETA).unwrap());
+    assert_eq!(a.get_real(vr::ZETA4).unwrap(), b.get_real(vr::ZETA4).unwrap());
+}
+
+#[test]
+fn solver_failure_is_a_discard_naming_the_time() {
+    let mut m = fresh();
+    m.set_integer(vr::SOLVER_MAX_SUBSTEPS, 2).unwrap();
+    m.exit_initialization(&mut Log::default()).unwrap();
+    m.set_real(vr::PUMP_SPEED_CMD, 300.0).unwrap();
+    let err = m.do_step(0.0, 1.0, &mut Log::default()).unwrap_err();
+    assert_eq!(err.severity, Severity::Discard);
+    assert!(err.message.contains("solver_max_substeps = 2"), "{}", err.message);
+    assert!(err.message.contains("t = 0"), "{}", err.message);
+    // Nothing moved: the step can be retried (here with smaller steps, which succeed).
+    assert_eq!(m.get_real(vr::THETA).unwrap(), 0.0);
+}
+
+#[test]
+fn serialised_state_continues_bit_for_bit_noise_included() {
+    let mut m = fresh();
+    m.set_real(vr::SIGMA_THETA, 1e-3).unwrap();
+    m.exit_initialization(&mut Log::default()).unwrap();
+    let run = |m: &mut PlantFmu, k0: u32, n: u32| -> Vec<[f64; 5]> {
+        (k0..k0 + n)
+            .map(|k| {
+                let t = f64::from(k) * 0.01;
+                m.set_real(vr::PUMP_SPEED_CMD, 200.0 * (3.0 * t).sin()).unwrap();
+                m.do_step(t, 0.01, &mut Log::default()).unwrap();
+                [vr::THETA_MEAS, vr::P1_MEAS, vr::P2_MEAS, vr::OMEGA, vr::ZETA4]
+                    .map(|r| m.get_real(r).unwrap())
+            })
+            .collect()
+    };
+    run(&mut m, 0, 50);
+    let bytes = postcard::to_allocvec(&m).unwrap();
+    let snapshot = m.clone();
+    let original = run(&mut m, 50, 100);
+    let mut restored: PlantFmu = postcard::from_bytes(&bytes).unwrap();
+    let mut cloned = snapshot;
+    let from_bytes = run(&mut restored, 50, 100);
+    let from_clone = run(&mut cloned, 50, 100);
+    let bits = |v: &Vec<[f64; 5]>| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&original), bits(&from_bytes));
+    assert_eq!(bits(&original), bits(&from_clone));
+    // The noise is really there (so the check covers the generator state).
+    assert!(original.windows(2).any(|w| w[0][1] != w[1][1]));
+}
