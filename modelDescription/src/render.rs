@@ -13,7 +13,7 @@ use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use crate::float::xs_double;
 use crate::rules::{causality_name, effective_initial, initial_name, variability_name};
 use crate::units::{UnitDefinition, used_units};
-use crate::{Causality, Dependencies, Initial, ModelInfo, ScalarVariable, VarType, Variability};
+use crate::{Causality, Dependencies, Initial, ModelInfo, ScalarVariable, VarType};
 
 /// Why a table could not be rendered.
 #[derive(Debug, Clone, PartialEq)]
@@ -369,23 +369,6 @@ fn output_dependencies(info: &ModelInfo, v: &ScalarVariable) -> Option<Vec<usize
     }
 }
 
-/// Initial-unknown dependencies. In Initialization Mode an unknown may also depend on every
-/// variable with initial="exact" that is not a constant (the parameters: `theta0`, seeds, ...),
-/// which the standard lists under InitialUnknowns (§2.2.8); declaring only the inputs there would
-/// claim the initial outputs ignore the parameters. So: declared inputs plus those variables.
-fn initial_dependencies(info: &ModelInfo, v: &ScalarVariable) -> Option<Vec<usize>> {
-    let mut indices = output_dependencies(info, v)?;
-    for (i, d) in info.variables.iter().enumerate() {
-        let exact = effective_initial(d.causality, d.variability, d.initial) == Some(Initial::Exact);
-        if exact && d.variability != Variability::Constant && d.causality != Causality::Output {
-            indices.push(i + 1);
-        }
-    }
-    indices.sort_unstable();
-    indices.dedup();
-    Some(indices)
-}
-
 fn is_initial_unknown(v: &ScalarVariable) -> bool {
     let initial = effective_initial(v.causality, v.variability, v.initial);
     (v.causality == Causality::Output && matches!(initial, Some(Initial::Approx | Initial::Calculated)))
@@ -415,9 +398,15 @@ fn write_model_structure(xml: &mut Xml, info: &ModelInfo) -> Result<(), RenderEr
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, v)| (i + 1, output_dependencies(info, v)))
         .collect();
+    // Initial unknowns are written without a `dependencies` attribute, i.e. "may depend on every
+    // input and every variable with initial=exact" (FMI 2.0 §2.2.8). The declared output
+    // dependencies cannot be reused here: they describe communication points, where a state output
+    // depends on nothing, whereas in Initialization Mode the initial state itself is computed from
+    // parameters and even inputs (the plant's initial pressures hold the `payload_force` input).
+    // Omitting the attribute is always correct; a longer exact list would buy a master nothing.
     let initial_unknowns: Vec<_> = (info.variables.iter().enumerate())
         .filter(|(_, v)| is_initial_unknown(v))
-        .map(|(i, v)| (i + 1, initial_dependencies(info, v)))
+        .map(|(i, _)| (i + 1, None))
         .collect();
     if outputs.is_empty() && initial_unknowns.is_empty() {
         return xml.empty("ModelStructure", vec![]);
@@ -484,9 +473,9 @@ mod tests {
         let outputs = "<Outputs>\n      <Unknown index=\"2\" dependencies=\"1\"/>\n      \
                        <Unknown index=\"3\" dependencies=\"\"/>\n      <Unknown index=\"6\"/>\n    </Outputs>";
         assert!(xml.contains(outputs), "{xml}");
-        // Initial unknowns add the exact parameters k, mode, flag, n, label, tiny (4, 5, 7, 8, 9, 10).
-        let initial = "<InitialUnknowns>\n      <Unknown index=\"2\" dependencies=\"1 4 5 7 8 9 10\"/>\n      \
-                       <Unknown index=\"3\" dependencies=\"4 5 7 8 9 10\"/>\n      <Unknown index=\"6\"/>\n";
+        // Initial unknowns: the same outputs, dependencies omitted (see `initial_dependencies`).
+        let initial = "<InitialUnknowns>\n      <Unknown index=\"2\"/>\n      <Unknown index=\"3\"/>\n      \
+                       <Unknown index=\"6\"/>\n    </InitialUnknowns>";
         assert!(xml.contains(initial), "{xml}");
     }
 
