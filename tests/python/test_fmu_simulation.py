@@ -39,14 +39,18 @@ PLANT_OUTPUTS = [
 ]
 
 
-def constant_input(name, value):
-    signal = np.array([(0.0, value), (STOP_TIME, value)], dtype=[("time", np.float64), (name, np.float64)])
-    return signal
+def constant_inputs(path, pump_speed):
+    """Both plant inputs over the whole run: the pump speed given, the payload at its start value."""
+    payload = start_value(path, "payload_force")
+    return np.array(
+        [(0.0, pump_speed, payload), (STOP_TIME, pump_speed, payload)],
+        dtype=[("time", np.float64), ("pump_speed_cmd", np.float64), ("payload_force", np.float64)],
+    )
 
 
 @pytest.mark.parametrize("pump_speed", [20.0, -20.0])
 def test_plant_under_constant_pump_speed(plant_fmu, pump_speed):
-    result = simulate(plant_fmu, input=constant_input("pump_speed_cmd", pump_speed), output=PLANT_OUTPUTS)
+    result = simulate(plant_fmu, input=constant_inputs(plant_fmu, pump_speed), output=PLANT_OUTPUTS)
     assert_finite(result, PLANT_OUTPUTS)
     theta, p1, p2 = result["theta"], result["p1"], result["p2"]
     direction = math.copysign(1.0, pump_speed)
@@ -89,16 +93,28 @@ def test_plant_under_constant_pump_speed(plant_fmu, pump_speed):
         assert 0.5 * sigma_p < np.std(noise) < 1.5 * sigma_p
 
 
-def test_plant_at_rest_holds_the_payload(plant_fmu):
-    """u = 0 with the default payload: the initial pressures hold it, θ stays put."""
-    result = simulate(plant_fmu, input=constant_input("pump_speed_cmd", 0.0), output=PLANT_OUTPUTS)
+def test_plant_at_rest_creeps_at_the_leakage_rate(plant_fmu):
+    """u = 0 with the default payload. The initial pressures hold the payload statically, but
+    the cross-port leakage lets it creep down at a rate fixed by hand-computable physics. In
+    steady creep the chambers' flows balance, D_R·ω = −k_lk·ΔP, and so do the torques,
+    D_R·ΔP = T_L + B·ω, hence ω = −k_lk·T_L / (D_R² + B·k_lk) with T_L = F·r (T_c = 0)."""
+    result = simulate(plant_fmu, input=constant_inputs(plant_fmu, 0.0), output=PLANT_OUTPUTS)
     assert_finite(result, PLANT_OUTPUTS)
-    theta0 = start_value(plant_fmu, "theta0")
-    # Leakage lets a loaded actuator creep slowly; over 20 s it must stay within a few degrees.
-    assert np.max(np.abs(result["theta"] - theta0)) < math.radians(5)
-    # The load torque is the payload through the drum: T_L = F·r.
-    expected_torque = start_value(plant_fmu, "payload_force") * start_value(plant_fmu, "r")
-    assert result["load_torque"][-1] == pytest.approx(expected_torque, rel=1e-9, abs=1e-12)
+    p = {n: start_value(plant_fmu, n) for n in ["payload_force", "r", "k_lk", "D_R", "B", "T_c", "theta0"]}
+    assert p["payload_force"] > 0 and p["T_c"] == 0.0, "the default case of SPEC §1.4 is assumed"
+    load_torque = p["payload_force"] * p["r"]
+    assert result["load_torque"][-1] == pytest.approx(load_torque, rel=1e-12)
+    omega_creep = -p["k_lk"] * load_torque / (p["D_R"] ** 2 + p["B"] * p["k_lk"])
+    # Starting from the static equilibrium it settles into the creep within a second or so.
+    i10 = round(10.0 / STEP)
+    measured_rate = (result["theta"][-1] - result["theta"][i10]) / (STOP_TIME - 10.0)
+    assert measured_rate == pytest.approx(omega_creep, rel=0.02)
+    assert result["omega"][-1] == pytest.approx(omega_creep, rel=0.02)
+    # The pressure difference that holds the load: D_R·ΔP = T_L + B·ω.
+    dp = result["p1"][-1] - result["p2"][-1]
+    assert dp * p["D_R"] == pytest.approx(load_torque + p["B"] * omega_creep, rel=0.02)
+    # Still far from the end stops: nothing but leakage moved it.
+    assert abs(result["theta"][-1] - p["theta0"]) < start_value(plant_fmu, "theta_max")
 
 
 CONTROLLER_OUTPUTS = [
