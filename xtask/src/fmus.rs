@@ -48,13 +48,12 @@ impl Fmu {
 /// Every FMU of the workspace, in packaging order.
 pub fn all() -> Vec<Fmu> {
     vec![
-        // Until `ehra_plant_model::PlantFmu` lands, its entry waits here (uncomment to enable):
-        // Fmu {
-        //     identifier: "ehra_plant",
-        //     cdylib_package: "ehra-plant-fmu",
-        //     model_crate_dir: "fmu-plant",
-        //     info: <ehra_plant_model::PlantFmu as fmi2::Model>::info,
-        // },
+        Fmu {
+            identifier: "ehra_plant",
+            cdylib_package: "ehra-plant-fmu",
+            model_crate_dir: "fmu-plant",
+            info: <ehra_plant_model::PlantFmu as fmi2::Model>::info,
+        },
         Fmu {
             identifier: "ehra_controller",
             cdylib_package: "ehra-controller-fmu",
