@@ -33,14 +33,17 @@ pub fn package(out_dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
         println!("packaged {}", path.display());
         written.push(path);
     }
-    closed_loop_ssp(out_dir)?;
+    written.extend(closed_loop_ssp(out_dir)?);
     Ok(written)
 }
 
-/// Hook for the SSP of the paper's closed loop (`<out_dir>/ehra_closed_loop.ssp`): the harness
-/// provides the writer; wire its call here (it runs after both FMUs are written).
-fn closed_loop_ssp(_out_dir: &Path) -> anyhow::Result<()> {
-    Ok(())
+/// Hook for the SSP of the paper's closed loop, `<out_dir>/ehra_closed_loop.ssp`, written after
+/// both FMUs. The harness provides the writer; wiring it is one call, e.g.
+/// `harness::ssp::write_closed_loop_ssp(&out_dir.join("ehra_plant.fmu"),
+/// &out_dir.join("ehra_controller.fmu"), &ssp)?` (with `harness` as a dependency of xtask).
+/// Returning the path makes the reproducibility check compare the `.ssp` too.
+fn closed_loop_ssp(_out_dir: &Path) -> anyhow::Result<Option<PathBuf>> {
+    Ok(None)
 }
 
 /// The built shared library of an FMU.

@@ -39,7 +39,7 @@ const STEPS: &[Step] = &[
     },
     Step {
         name: "Rust tests (cargo test --workspace)",
-        action: || cargo(&["test", "--workspace"]),
+        action: rust_tests,
     },
     Step {
         name: "Python environment (scripts/setup_venv.sh)",
@@ -50,6 +50,25 @@ const STEPS: &[Step] = &[
         action: python_tests,
     },
 ];
+
+/// `cargo test --workspace`, told where the packaged FMUs are (tests that load them through the
+/// C ABI read `EHRA_FMU_DIR`; the harness's read `HARNESS_FMU_DIR`).
+fn rust_tests() -> anyhow::Result<()> {
+    let fmus = fmu_dir();
+    let cargo_bin = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let status = status_of(
+        &cargo_bin,
+        &["test", "--workspace"],
+        &[
+            ("EHRA_FMU_DIR", fmus.as_os_str()),
+            ("HARNESS_FMU_DIR", fmus.as_os_str()),
+        ],
+    )?;
+    if !status.success() {
+        bail!("`cargo test --workspace` failed ({status})");
+    }
+    Ok(())
+}
 
 fn python_tests() -> anyhow::Result<()> {
     let python = repo_root().join(".venv/bin/python");
