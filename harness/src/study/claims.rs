@@ -106,46 +106,84 @@ impl Claim {
         } else {
             Verdict::DoesNotHold
         };
-        Self { id: id.into(), statement: statement.into(), rule, verdict, checks, missing }
+        Self {
+            id: id.into(),
+            statement: statement.into(),
+            rule,
+            verdict,
+            checks,
+            missing,
+        }
     }
 }
 
 /// Evaluates claims (a)–(e).
 pub fn evaluate_claims(table: &MetricsTable) -> Vec<Claim> {
-    vec![claim_a(table), claim_b(table), claim_c(table), claim_d(table), claim_e(table)]
+    vec![
+        claim_a(table),
+        claim_b(table),
+        claim_c(table),
+        claim_d(table),
+        claim_e(table),
+    ]
+}
+
+/// One order-of-magnitude expectation: `metric` of each of `controllers` in S1 lies in `range`.
+struct OrderRange {
+    id: &'static str,
+    controllers: &'static [&'static str],
+    range: [f64; 2],
+    statement: &'static str,
+    metric: fn(&RunMetrics) -> f64,
+    unit: &'static str,
 }
 
 /// Evaluates the order-of-magnitude checks of SPEC §6 (a sanity check on the reproduction, not a claim).
 pub fn evaluate_orders(table: &MetricsTable) -> Vec<Claim> {
     let mut out = Vec::new();
-    let ranges: [(&str, &[&str], [f64; 2], &str, fn(&RunMetrics) -> f64, &str); 4] = [
-        (
-            "order-ehgo-rms",
-            &[SMC_EHGO, HOSMC_EHGO],
-            [0.0, ORDER_EHGO_RMS_MAX],
-            "In S1 the EHGO-based controllers track to a few mrad RMS (well under 10).",
-            |m| m.rms_error,
-            "mrad",
-        ),
-        ("order-pid-rms", &[PID], ORDER_PID_RMS, "In S1 PID tracks to tens of mrad RMS.", |m| m.rms_error, "mrad"),
-        (
-            "order-tv-smc-ehgo",
-            &[SMC_EHGO],
-            ORDER_TV_SMC_EHGO,
-            "In S1 TV(u) of SMC + EHGO is of order 10⁴ rad/s per s.",
-            |m| m.tv_u_per_s,
-            "rad/s per s",
-        ),
-        (
-            "order-tv-hosmc-ehgo",
-            &[HOSMC_EHGO],
-            ORDER_TV_HOSMC_EHGO,
-            "In S1 TV(u) of HOSMC + EHGO is of order 10³ rad/s per s.",
-            |m| m.tv_u_per_s,
-            "rad/s per s",
-        ),
+    let ranges = [
+        OrderRange {
+            id: "order-ehgo-rms",
+            controllers: &[SMC_EHGO, HOSMC_EHGO],
+            range: [0.0, ORDER_EHGO_RMS_MAX],
+            statement: "In S1 the EHGO-based controllers track to a few mrad RMS (well under 10).",
+            metric: |m| m.rms_error,
+            unit: "mrad",
+        },
+        OrderRange {
+            id: "order-pid-rms",
+            controllers: &[PID],
+            range: ORDER_PID_RMS,
+            statement: "In S1 PID tracks to tens of mrad RMS.",
+            metric: |m| m.rms_error,
+            unit: "mrad",
+        },
+        OrderRange {
+            id: "order-tv-smc-ehgo",
+            controllers: &[SMC_EHGO],
+            range: ORDER_TV_SMC_EHGO,
+            statement: "In S1 TV(u) of SMC + EHGO is of order 10⁴ rad/s per s.",
+            metric: |m| m.tv_u_per_s,
+            unit: "rad/s per s",
+        },
+        OrderRange {
+            id: "order-tv-hosmc-ehgo",
+            controllers: &[HOSMC_EHGO],
+            range: ORDER_TV_HOSMC_EHGO,
+            statement: "In S1 TV(u) of HOSMC + EHGO is of order 10³ rad/s per s.",
+            metric: |m| m.tv_u_per_s,
+            unit: "rad/s per s",
+        },
     ];
-    for (id, controllers, [lo, hi], statement, metric, unit) in ranges {
+    for OrderRange {
+        id,
+        controllers,
+        range: [lo, hi],
+        statement,
+        metric,
+        unit,
+    } in ranges
+    {
         let scale = if unit == "mrad" { 1e3 } else { 1.0 };
         let mut checks = Vec::new();
         let mut missing = Vec::new();
@@ -177,12 +215,18 @@ pub fn evaluate_orders(table: &MetricsTable) -> Vec<Claim> {
     }
     // Every run reached its stop time and stayed finite and within the stops.
     let mut checks = Vec::new();
-    for (scenario, runs) in table {
+    let mut scenarios: Vec<_> = table.iter().collect();
+    scenarios.sort_by_key(|(s, _)| paper_order(s));
+    for (scenario, runs) in scenarios {
         let bad: Vec<String> = runs
             .iter()
             .filter(|(_, m)| m.sanity.diverged || !m.complete)
             .map(|(c, m)| {
-                let why = m.sanity.divergence.clone().unwrap_or_else(|| "stopped early".into());
+                let why = m
+                    .sanity
+                    .divergence
+                    .clone()
+                    .unwrap_or_else(|| "stopped early".into());
                 format!("{c} ({why})")
             })
             .collect();
@@ -210,7 +254,9 @@ fn claim_a(table: &MetricsTable) -> Claim {
     let mut checks = Vec::new();
     let mut missing = Vec::new();
     for scenario in cases(table, &CLAIM_A_SCENARIOS, &mut missing) {
-        let Some([pid, smc, se, he]) = rms_of(table, &scenario, &CONTROLLERS, &mut missing) else { continue };
+        let Some([pid, smc, se, he]) = rms_of(table, &scenario, &CONTROLLERS, &mut missing) else {
+            continue;
+        };
         let worst_ehgo = se.max(he);
         let best_classic = pid.min(smc);
         let factor = best_classic / worst_ehgo;
@@ -243,8 +289,10 @@ fn claim_b(table: &MetricsTable) -> Claim {
     let mut checks = Vec::new();
     let mut missing = Vec::new();
     for scenario in cases(table, &CLAIM_B_SCENARIOS, &mut missing) {
-        let (Some(se), Some(he)) = (need(table, &scenario, SMC_EHGO, &mut missing), need(table, &scenario, HOSMC_EHGO, &mut missing))
-        else {
+        let (Some(se), Some(he)) = (
+            need(table, &scenario, SMC_EHGO, &mut missing),
+            need(table, &scenario, HOSMC_EHGO, &mut missing),
+        ) else {
             continue;
         };
         let (tv_se, tv_he) = (finite_or_inf(se.tv_u_per_s), finite_or_inf(he.tv_u_per_s));
@@ -267,7 +315,7 @@ fn claim_b(table: &MetricsTable) -> Claim {
         format!(
             "in each of S1, S2, S3, E1, E2: TV(u)_smc_ehgo / TV(u)_hosmc_ehgo ≥ {CLAIM_B_FACTOR}. The second \
              half (the remaining chatter comes from ζ̂4) is not reduced to a number: compare the control \
-             signal and ζ̂4 plots."
+             signal and ζ̂4 plots"
         ),
         checks,
         missing,
@@ -278,12 +326,14 @@ fn claim_c(table: &MetricsTable) -> Claim {
     let mut checks = Vec::new();
     let mut missing = Vec::new();
     for scenario in cases(table, &CLAIM_C_SCENARIOS, &mut missing) {
-        let Some([se, he]) = rms_of(table, &scenario, &[SMC_EHGO, HOSMC_EHGO], &mut missing) else { continue };
+        let Some([se, he]) = rms_of(table, &scenario, &[SMC_EHGO, HOSMC_EHGO], &mut missing) else {
+            continue;
+        };
         let rel = (he - se).abs() / se.max(he);
         checks.push(Check {
             passed: rel <= CLAIM_C_MAX_REL_DIFF,
             detail: format!(
-                "RMS e [mrad]: smc_ehgo {}, hosmc_ehgo {}; |difference| / max = {}",
+                "RMS e [mrad]: smc_ehgo {}, hosmc_ehgo {}; abs(difference) / max = {}",
                 mrad(se),
                 mrad(he),
                 fmt(rel)
@@ -351,9 +401,15 @@ fn claim_e(table: &MetricsTable) -> Claim {
         for (i, c) in CONTROLLERS.iter().enumerate() {
             let ratio = s3[i] / s1[i];
             let (passed, wanted) = if i < 2 {
-                (ratio >= CLAIM_E_HURT_FACTOR, format!("≥ {CLAIM_E_HURT_FACTOR} (hurt)"))
+                (
+                    ratio >= CLAIM_E_HURT_FACTOR,
+                    format!("≥ {CLAIM_E_HURT_FACTOR} (hurt)"),
+                )
             } else {
-                (ratio <= CLAIM_E_COMPENSATE_FACTOR, format!("≤ {CLAIM_E_COMPENSATE_FACTOR} (compensated)"))
+                (
+                    ratio <= CLAIM_E_COMPENSATE_FACTOR,
+                    format!("≤ {CLAIM_E_COMPENSATE_FACTOR} (compensated)"),
+                )
             };
             checks.push(Check {
                 scenario: format!("S3 vs S1, {c}"),
@@ -385,10 +441,26 @@ pub fn variants(table: &MetricsTable, case: &str) -> Vec<String> {
         .keys()
         .filter(|id| {
             id.as_str() == case
-                || id.strip_prefix(case).and_then(|rest| rest.chars().next()).is_some_and(|ch| !ch.is_ascii_digit())
+                || id
+                    .strip_prefix(case)
+                    .and_then(|rest| rest.chars().next())
+                    .is_some_and(|ch| !ch.is_ascii_digit())
         })
         .cloned()
         .collect()
+}
+
+/// Sort key that lists scenarios in the paper's order (S1, S2, S3, E1, E2), each case followed by its
+/// variants, then any other scenario by name.
+pub fn paper_order(scenario: &str) -> (usize, String) {
+    let case = PAPER_SCENARIOS.iter().position(|case| {
+        scenario == *case
+            || scenario
+                .strip_prefix(case)
+                .and_then(|r| r.chars().next())
+                .is_some_and(|ch| !ch.is_ascii_digit())
+    });
+    (case.unwrap_or(PAPER_SCENARIOS.len()), scenario.to_owned())
 }
 
 /// All scenarios of the given cases; cases with no run at all are noted as missing.
@@ -433,7 +505,13 @@ fn rms_of<const N: usize>(
     let mut all = true;
     for (slot, c) in out.iter_mut().zip(controllers) {
         match need(table, scenario, c, missing) {
-            Some(m) => *slot = if m.sanity.diverged { f64::INFINITY } else { finite_or_inf(m.rms_error) },
+            Some(m) => {
+                *slot = if m.sanity.diverged {
+                    f64::INFINITY
+                } else {
+                    finite_or_inf(m.rms_error)
+                }
+            }
             None => all = false,
         }
     }
@@ -524,8 +602,16 @@ mod tests {
         let a = &claims[0];
         assert!(a.checks.iter().any(|c| c.scenario == "E1x"));
         assert_eq!(a.checks.len(), 5);
-        assert!(a.checks[0].detail.contains("min(pid, smc) / max(ehgo) = 5.556"), "{}", a.checks[0].detail);
-        assert!(claims[1].checks[0].detail.contains("ratio 20.00"), "{}", claims[1].checks[0].detail);
+        assert!(
+            a.checks[0].detail.contains("min(pid, smc) / max(ehgo) = 5.556"),
+            "{}",
+            a.checks[0].detail
+        );
+        assert!(
+            claims[1].checks[0].detail.contains("ratio 20.00"),
+            "{}",
+            claims[1].checks[0].detail
+        );
     }
 
     #[test]
@@ -535,7 +621,14 @@ mod tests {
         t.get_mut("E2").unwrap().get_mut(HOSMC_EHGO).unwrap().rms_error = 12.5e-3;
         let claims = evaluate_claims(&t);
         assert_eq!(verdict(&claims, "a"), Verdict::DoesNotHold);
-        assert!(!claims[0].checks.iter().find(|c| c.scenario == "E2").unwrap().passed);
+        assert!(
+            !claims[0]
+                .checks
+                .iter()
+                .find(|c| c.scenario == "E2")
+                .unwrap()
+                .passed
+        );
         // ... which also breaks (c): 12.5 vs 4 mrad differ by 68 %.
         assert_eq!(verdict(&claims, "c"), Verdict::DoesNotHold);
 
@@ -573,7 +666,11 @@ mod tests {
         m.rms_error = f64::NAN;
         let claims = evaluate_claims(&t);
         assert_eq!(verdict(&claims, "a"), Verdict::DoesNotHold);
-        assert!(claims[0].checks[0].detail.contains("smc_ehgo ∞"), "{}", claims[0].checks[0].detail);
+        assert!(
+            claims[0].checks[0].detail.contains("smc_ehgo ∞"),
+            "{}",
+            claims[0].checks[0].detail
+        );
         let orders = evaluate_orders(&t);
         assert_eq!(verdict(&orders, "order-bounded"), Verdict::DoesNotHold);
 
@@ -604,7 +701,11 @@ mod tests {
         assert_eq!(verdict(&claims, "b"), Verdict::Holds);
 
         let empty = MetricsTable::new();
-        assert!(evaluate_claims(&empty).iter().all(|c| c.verdict == Verdict::NotEvaluated));
+        assert!(
+            evaluate_claims(&empty)
+                .iter()
+                .all(|c| c.verdict == Verdict::NotEvaluated)
+        );
     }
 
     #[test]
@@ -629,6 +730,9 @@ mod tests {
         t.insert("S10".into(), BTreeMap::new());
         assert_eq!(variants(&t, "S1"), vec!["S1"]);
         assert_eq!(variants(&t, "E1"), vec!["E1", "E1x"]);
+        let mut ids = vec!["S10", "E2", "E1x", "S1", "E1", "S3", "S2"];
+        ids.sort_by_key(|s| paper_order(s));
+        assert_eq!(ids, vec!["S1", "S2", "S3", "E1", "E1x", "E2", "S10"]);
         assert_eq!(fmt(5.5555), "5.556");
         assert_eq!(fmt(20.0), "20.00");
         assert_eq!(fmt(12345.6), "12346");

@@ -138,7 +138,11 @@ mod tests {
         let mut impulse = vec![0.0; 6];
         impulse[3] = 1.0; // steady state of a zero start is zero, so the response starts at k = 3
         let y = q.filter_from_steady_state(&impulse);
-        let expected = [0.003_621_681_514_928_642, 0.013_844_583_547_794_997, 0.025_824_128_377_959_513];
+        let expected = [
+            0.003_621_681_514_928_642,
+            0.013_844_583_547_794_997,
+            0.025_824_128_377_959_513,
+        ];
         for (got, want) in y[3..].iter().zip(expected) {
             assert!((got - want).abs() < 1e-15, "{got} vs {want}");
         }
@@ -187,7 +191,9 @@ mod tests {
         // low-pass must give 1 up to the very last sample. Plain odd padding about the noisy last sample
         // would shift the extension by 2·0.5 = 1; the fitted anchor is off by 3·0.5/(m + 1) for this
         // worst-case pattern over m = 50 samples, which leaves a deviation of about 0.05.
-        let x: Vec<f64> = (0..1001).map(|k| 1.0 + if k % 2 == 0 { 0.5 } else { -0.5 }).collect();
+        let x: Vec<f64> = (0..1001)
+            .map(|k| 1.0 + if k % 2 == 0 { 0.5 } else { -0.5 })
+            .collect();
         let y = filtfilt_lowpass(&x, FC, FS);
         let worst = y.iter().map(|v| (v - 1.0).abs()).fold(0.0, f64::max);
         assert!(worst < 0.06, "worst deviation {worst}");

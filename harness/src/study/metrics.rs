@@ -57,7 +57,10 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Self { u_max: DEFAULT_U_MAX, theta_max: DEFAULT_THETA_MAX }
+        Self {
+            u_max: DEFAULT_U_MAX,
+            theta_max: DEFAULT_THETA_MAX,
+        }
     }
 }
 
@@ -116,7 +119,11 @@ pub fn compute(run: &RunSeries, limits: &Limits) -> Result<RunMetrics> {
     let theta = run.require(col::THETA)?;
     let u = run.require(col::U)?;
 
-    let first = run.time.iter().position(|&t| t >= WINDOW_START_S - 1e-9).unwrap_or(run.time.len());
+    let first = run
+        .time
+        .iter()
+        .position(|&t| t >= WINDOW_START_S - 1e-9)
+        .unwrap_or(run.time.len());
     let window = first..run.time.len();
     let samples = window.len();
     let window_s = match (run.time.get(first), run.time.last()) {
@@ -132,12 +139,18 @@ pub fn compute(run: &RunSeries, limits: &Limits) -> Result<RunMetrics> {
     } else {
         f64::NAN
     };
-    let saturated = u_w.iter().filter(|v| v.abs() >= limits.u_max * (1.0 - SATURATION_REL_TOL)).count();
+    let saturated = u_w
+        .iter()
+        .filter(|v| v.abs() >= limits.u_max * (1.0 - SATURATION_REL_TOL))
+        .count();
 
     let (p_min, p_max) = match (run.column(col::P1), run.column(col::P2)) {
         (Some(p1), Some(p2)) if samples > 0 => {
             let all = || p1[window.clone()].iter().chain(&p2[window.clone()]).copied();
-            (Some(all().fold(f64::INFINITY, f64::min)), Some(all().fold(f64::NEG_INFINITY, f64::max)))
+            (
+                Some(all().fold(f64::INFINITY, f64::min)),
+                Some(all().fold(f64::NEG_INFINITY, f64::max)),
+            )
         }
         _ => (None, None),
     };
@@ -155,7 +168,11 @@ pub fn compute(run: &RunSeries, limits: &Limits) -> Result<RunMetrics> {
         sanity: Sanity {
             p_min,
             p_max,
-            saturation_fraction: if samples > 0 { saturated as f64 / samples as f64 } else { f64::NAN },
+            saturation_fraction: if samples > 0 {
+                saturated as f64 / samples as f64
+            } else {
+                f64::NAN
+            },
             theta_abs_max: max_abs(theta),
             diverged: divergence.is_some(),
             divergence,
@@ -175,7 +192,11 @@ fn observer_metrics(run: &RunSeries, first: usize) -> Result<Option<ObserverMetr
         return Ok(None);
     }
     // Filter the whole run, then window: the filter's own start-up stays inside the excluded 2 s.
-    let sample_rate = if n >= 2 { (n - 1) as f64 / (run.time[n - 1] - run.time[0]) } else { f64::NAN };
+    let sample_rate = if n >= 2 {
+        (n - 1) as f64 / (run.time[n - 1] - run.time[0])
+    } else {
+        f64::NAN
+    };
     let can_filter = sample_rate.is_finite() && sample_rate > 2.0 * LOWPASS_CUTOFF_HZ;
     let (hat_lp, true_lp) = if can_filter {
         (
@@ -215,7 +236,10 @@ fn first_divergence(run: &RunSeries, theta: &[f64], theta_max: f64) -> Option<St
         }
     }
     if let Some(k) = theta.iter().position(|v| v.abs() > theta_max) {
-        consider(k, format!("θ = {:.4} rad beyond the stops ±{theta_max} rad", theta[k]));
+        consider(
+            k,
+            format!("θ = {:.4} rad beyond the stops ±{theta_max} rad", theta[k]),
+        );
     }
     earliest.map(|(k, what)| format!("{what} at t = {} s", run.time.get(k).copied().unwrap_or(f64::NAN)))
 }
@@ -233,7 +257,13 @@ pub fn max_abs(x: &[f64]) -> f64 {
     if x.is_empty() {
         return f64::NAN;
     }
-    x.iter().fold(0.0_f64, |m, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v.abs()) })
+    x.iter().fold(0.0_f64, |m, v| {
+        if v.is_nan() || m.is_nan() {
+            f64::NAN
+        } else {
+            m.max(v.abs())
+        }
+    })
 }
 
 #[cfg(test)]
@@ -245,15 +275,30 @@ mod tests {
         let time: Vec<f64> = (0..9).map(|k| 0.5 * k as f64).collect();
         let mut run = RunSeries::new("S1", controller, time);
         let c = &mut run.columns;
-        c.insert(col::THETA_REF.into(), vec![9.0, 9.0, 9.0, 9.0, 1.0, 1.0, 1.0, 1.0, 1.0]);
-        c.insert(col::THETA.into(), vec![0.0, 0.0, 0.0, 0.0, 0.9, 1.2, 1.0, 0.7, 1.1]);
-        c.insert(col::U.into(), vec![-400.0, 0.0, 0.0, 0.0, 10.0, -10.0, 314.16, 20.0, 20.0]);
+        c.insert(
+            col::THETA_REF.into(),
+            vec![9.0, 9.0, 9.0, 9.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+        );
+        c.insert(
+            col::THETA.into(),
+            vec![0.0, 0.0, 0.0, 0.0, 0.9, 1.2, 1.0, 0.7, 1.1],
+        );
+        c.insert(
+            col::U.into(),
+            vec![-400.0, 0.0, 0.0, 0.0, 10.0, -10.0, 314.16, 20.0, 20.0],
+        );
         c.insert(col::P1.into(), vec![-9e9, 0.0, 0.0, 0.0, 1e5, 2e5, 3e5, 4e5, 5e5]);
         c.insert(col::P2.into(), vec![9e9, 0.0, 0.0, 0.0, 6e5, 1e4, 3e5, 4e5, 5e5]);
         c.insert(col::ZETA4.into(), vec![100.0; 9]);
-        c.insert(col::ZETA4_HAT.into(), vec![0.0, 0.0, 0.0, 0.0, 101.0, 99.0, 101.0, 99.0, 100.0]);
+        c.insert(
+            col::ZETA4_HAT.into(),
+            vec![0.0, 0.0, 0.0, 0.0, 101.0, 99.0, 101.0, 99.0, 100.0],
+        );
         c.insert(col::OMEGA.into(), vec![0.0; 9]);
-        c.insert(col::ZETA2_HAT.into(), vec![5.0, 5.0, 5.0, 5.0, 0.3, -0.3, 0.3, -0.3, 0.0]);
+        c.insert(
+            col::ZETA2_HAT.into(),
+            vec![5.0, 5.0, 5.0, 5.0, 0.3, -0.3, 0.3, -0.3, 0.0],
+        );
         run
     }
 
@@ -297,9 +342,15 @@ mod tests {
         // alternating noise (at Nyquist).
         let n = 2001;
         let time: Vec<f64> = (0..n).map(|k| k as f64 * 0.01).collect();
-        let zeta4: Vec<f64> = time.iter().map(|t| 50.0 * (std::f64::consts::PI * t).sin()).collect();
-        let hat: Vec<f64> =
-            zeta4.iter().enumerate().map(|(k, z)| z + 0.5 + if k % 2 == 0 { 3.0 } else { -3.0 }).collect();
+        let zeta4: Vec<f64> = time
+            .iter()
+            .map(|t| 50.0 * (std::f64::consts::PI * t).sin())
+            .collect();
+        let hat: Vec<f64> = zeta4
+            .iter()
+            .enumerate()
+            .map(|(k, z)| z + 0.5 + if k % 2 == 0 { 3.0 } else { -3.0 })
+            .collect();
         let mut run = RunSeries::new("S1", "smc_ehgo", time.clone());
         run.columns.insert(col::THETA_REF.into(), vec![0.0; n]);
         run.columns.insert(col::THETA.into(), vec![0.0; n]);
@@ -309,10 +360,18 @@ mod tests {
         let o = compute(&run, &Limits::default()).unwrap().observer.unwrap();
         // 901 samples at +3.5 and 900 at −2.5 in the window.
         let raw = ((901.0 * 3.5 * 3.5 + 900.0 * 2.5 * 2.5) / 1801.0_f64).sqrt();
-        assert!((o.rms_zeta4_error_raw - raw).abs() < 1e-9, "{}", o.rms_zeta4_error_raw);
+        assert!(
+            (o.rms_zeta4_error_raw - raw).abs() < 1e-9,
+            "{}",
+            o.rms_zeta4_error_raw
+        );
         // The noise goes (the biquad has its zeros at Nyquist) and the bias stays; the remainder is the
         // edge effect of the last noisy samples, a few tenths over the last ~0.3 s.
-        assert!((o.rms_zeta4_error_lowpass - 0.5).abs() < 5e-3, "{}", o.rms_zeta4_error_lowpass);
+        assert!(
+            (o.rms_zeta4_error_lowpass - 0.5).abs() < 5e-3,
+            "{}",
+            o.rms_zeta4_error_lowpass
+        );
         assert!(o.rms_zeta2_error.is_none());
         assert!((o.zeta4_rms - 50.0 / 2.0_f64.sqrt()).abs() < 0.1);
     }

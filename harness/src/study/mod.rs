@@ -1,4 +1,144 @@
+//! The paper's study: from the recorded runs (scenario × controller) to the SPEC §6 metrics, the verdict
+//! on each claim of the paper, `metrics.json`, `report.md` and the plots that mirror the paper's figures.
+//!
+//! ```no_run
+//! use std::path::Path;
+//! use harness::study::{StudyMeta, read_csv, write_study};
+//!
+//! let out = Path::new("results/paper");
+//! let runs = vec![read_csv(&out.join("S1/pid.csv"), "S1", "pid")?];
+//! let summary = write_study(out, &runs, &StudyMeta::default())?;
+//! println!("{}", summary.report_md.display());
+//! # anyhow::Ok(())
+//! ```
+
+pub mod claims;
 pub mod filter;
 pub mod metrics;
+pub mod plots;
+pub mod report;
 pub mod series;
-pub mod claims;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, anyhow, bail};
+use serde::Serialize;
+
+pub use claims::{Claim, MetricsTable, Verdict};
+pub use metrics::{Limits, RunMetrics};
+pub use plots::PlotFile;
+pub use series::{RunSeries, read_csv};
+
+/// What the caller knows about the study and wants reported with it.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct StudyMeta {
+    /// Parameter values used, by name, as they should be shown (e.g. `controller.Ts` → `0.01 s`).
+    pub parameters: BTreeMap<String, String>,
+    /// Assumptions and choices in words (the SPEC's [A] and [N] items that shape the results).
+    pub assumptions: Vec<String>,
+    /// One line per scenario id: reference, payload, gain set, paper figures.
+    pub scenarios: BTreeMap<String, String>,
+    /// Saturation and stops for the sanity metrics.
+    pub limits: Limits,
+}
+
+/// What [`write_study`] wrote and found.
+#[derive(Debug, Clone)]
+pub struct StudySummary {
+    pub metrics_json: PathBuf,
+    pub report_md: PathBuf,
+    pub plots: Vec<PlotFile>,
+    pub table: MetricsTable,
+    pub claims: Vec<Claim>,
+    pub orders: Vec<Claim>,
+    /// Wall time of the whole study (metrics, report, plots).
+    pub elapsed: Duration,
+}
+
+/// Computes the metrics of every run, judges the claims and writes `metrics.json`, `report.md` and
+/// `plots/<scenario>/<kind>.{png,svg}` into `out_dir`. Plots of different scenarios are drawn in parallel.
+pub fn write_study(out_dir: &Path, runs: &[RunSeries], meta: &StudyMeta) -> Result<StudySummary> {
+    let start = Instant::now();
+    std::fs::create_dir_all(out_dir).with_context(|| format!("cannot create {}", out_dir.display()))?;
+
+    let mut table = MetricsTable::new();
+    for run in runs {
+        let m = metrics::compute(run, &meta.limits)?;
+        if table
+            .entry(run.scenario.clone())
+            .or_default()
+            .insert(run.controller.clone(), m)
+            .is_some()
+        {
+            bail!("run {}/{} is given twice", run.scenario, run.controller);
+        }
+    }
+    let claims = claims::evaluate_claims(&table);
+    let orders = claims::evaluate_orders(&table);
+    let plots = plot_all(out_dir, runs, &table)?;
+
+    let data = report::StudyData {
+        table: &table,
+        claims: &claims,
+        orders: &orders,
+        plots: &plots,
+        meta,
+    };
+    let metrics_json = out_dir.join("metrics.json");
+    report::write_json(&metrics_json, &data)?;
+    let report_md = out_dir.join("report.md");
+    std::fs::write(&report_md, report::render_markdown(&data))
+        .with_context(|| format!("cannot write {}", report_md.display()))?;
+    Ok(StudySummary {
+        metrics_json,
+        report_md,
+        plots,
+        table,
+        claims,
+        orders,
+        elapsed: start.elapsed(),
+    })
+}
+
+/// Plots every scenario, spreading the scenarios over the available cores.
+fn plot_all(out_dir: &Path, runs: &[RunSeries], table: &MetricsTable) -> Result<Vec<PlotFile>> {
+    let mut scenarios: Vec<&String> = table.keys().collect();
+    scenarios.sort_by_key(|s| claims::paper_order(s));
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, scenarios.len().max(1));
+    let mut results: Vec<(usize, Result<Vec<PlotFile>>)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|worker| {
+                let scenarios = &scenarios;
+                scope.spawn(move || {
+                    let mut mine = Vec::new();
+                    for (i, scenario) in scenarios.iter().enumerate().skip(worker).step_by(threads) {
+                        let of_scenario: Vec<&RunSeries> =
+                            runs.iter().filter(|r| &r.scenario == *scenario).collect();
+                        mine.push((i, plots::plot_scenario(out_dir, scenario, &of_scenario)));
+                    }
+                    mine
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| vec![(usize::MAX, Err(anyhow!("a plotting thread panicked")))])
+            })
+            .collect()
+    });
+    results.sort_by_key(|(i, _)| *i);
+    let mut all = Vec::new();
+    for (_, r) in results {
+        all.extend(r?);
+    }
+    Ok(all)
+}
+
+#[cfg(test)]
+mod tests;

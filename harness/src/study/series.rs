@@ -117,7 +117,10 @@ pub fn read_csv(path: &Path, scenario: &str, controller: &str) -> Result<RunSeri
         let mut values = Vec::with_capacity(record.len());
         for (field, name) in record.iter().zip(&headers) {
             let value: f64 = field.parse().with_context(|| {
-                format!("{} line {line}, column `{name}`: `{field}` is not a number", path.display())
+                format!(
+                    "{} line {line}, column `{name}`: `{field}` is not a number",
+                    path.display()
+                )
             })?;
             values.push(value);
         }
@@ -131,10 +134,18 @@ pub fn read_csv(path: &Path, scenario: &str, controller: &str) -> Result<RunSeri
         name.push(".incomplete");
         std::path::PathBuf::from(name)
     };
-    let named_incomplete = path.file_name().is_some_and(|n| n.to_string_lossy().contains(".incomplete"));
+    let named_incomplete = path
+        .file_name()
+        .is_some_and(|n| n.to_string_lossy().contains(".incomplete"));
     let complete = !truncated && !named_incomplete && !marker.exists();
     let columns = headers.into_iter().skip(1).zip(data).collect();
-    let series = RunSeries { scenario: scenario.to_owned(), controller: controller.to_owned(), time, columns, complete };
+    let series = RunSeries {
+        scenario: scenario.to_owned(),
+        controller: controller.to_owned(),
+        time,
+        columns,
+        complete,
+    };
     series.validate()?;
     Ok(series)
 }
@@ -184,12 +195,25 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("bad.csv");
         std::fs::write(&path, "t,plant.theta\n0,0\n").unwrap();
-        assert!(read_csv(&path, "S1", "pid").unwrap_err().to_string().contains("`time`"));
+        assert!(
+            read_csv(&path, "S1", "pid")
+                .unwrap_err()
+                .to_string()
+                .contains("`time`")
+        );
         std::fs::write(&path, "time,plant.theta\n0,abc\n0.01,0\n").unwrap();
         let err = format!("{:#}", read_csv(&path, "S1", "pid").unwrap_err());
-        assert!(err.contains("line 2") && err.contains("plant.theta") && err.contains("abc"), "{err}");
+        assert!(
+            err.contains("line 2") && err.contains("plant.theta") && err.contains("abc"),
+            "{err}"
+        );
         std::fs::write(&path, "time,plant.theta\n0\n0.01,0\n").unwrap();
-        assert!(read_csv(&path, "S1", "pid").unwrap_err().to_string().contains("fields"));
+        assert!(
+            read_csv(&path, "S1", "pid")
+                .unwrap_err()
+                .to_string()
+                .contains("fields")
+        );
         assert!(read_csv(&dir.path().join("missing.csv"), "S1", "pid").is_err());
     }
 }
