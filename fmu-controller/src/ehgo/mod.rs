@@ -11,14 +11,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::nominal::NominalModel;
 
-/// Largest phase ω·h of one RK4 sub-step, ω = √a(y) being the frequency of the nominal
-/// ζ2–ζ3 oscillator. RK4's relative error per sub-step is then ~(ω·h)⁵/120 ≈ 3e-11.
-const MAX_PHASE_PER_SUBSTEP: f64 = 0.02;
-/// Fewest sub-steps per sample, whatever the stiffness.
-const MIN_SUBSTEPS: usize = 4;
-/// Cap on sub-steps (reached only with absurd nominal values).
-const MAX_SUBSTEPS: usize = 2000;
-
 /// The observer: its gain and model, fixed at initialisation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ehgo {
@@ -45,32 +37,28 @@ impl Ehgo {
         })
     }
 
-    /// Sub-steps used to propagate over Ts when the held measurement is `y`.
-    pub fn substeps(&self, y: f64) -> usize {
-        let omega = self.model.stiffness(y).max(0.0).sqrt();
-        let n = (self.ts * omega / MAX_PHASE_PER_SUBSTEP).ceil();
-        (n as usize).clamp(MIN_SUBSTEPS, MAX_SUBSTEPS)
-    }
-
-    /// The prior: `zeta` propagated over Ts by the model part with y and u held (RK4).
+    /// The prior: `zeta` propagated over Ts by the model part with y and u held.
+    ///
+    /// With y held, f̂ = −a·ζ2 and ĝ·u are constant over the period, so the model part is linear
+    /// time-invariant: ζ2–ζ3 is an oscillator of frequency ω = √a driven by c = ζ4 + ĝ·u. Its
+    /// exact solution (no sub-stepping error at all) over T = Ts, x = ω·T:
+    /// ζ2 = ζ2·cos x + ζ3·T·sinc x + c·T²·p2(x),  ζ3 = −a·ζ2·T·sinc x + ζ3·cos x + c·T·sinc x,
+    /// ζ1 = ζ1 + ζ2·T·sinc x + ζ3·T²·p2(x) + c·T³·p3(x),
+    /// with p2(x) = (1 − cos x)/x² and p3(x) = (x − sin x)/x³ (by series below x = 1).
     pub fn propagate(&self, zeta: &[f64; 4], y_held: f64, u_held: f64) -> [f64; 4] {
         let a = self.model.stiffness(y_held);
-        let b = self.model.g(y_held) * u_held;
-        // ζ̇ = F(ζ) with f̂ = −a·ζ2 linear in ζ2 for a held y.
-        let rhs = |z: &[f64; 4]| [z[1], z[2], z[3] - a * z[1] + b, 0.0];
-        let n = self.substeps(y_held);
-        let h = self.ts / n as f64;
-        let mut z = *zeta;
-        for _ in 0..n {
-            let k1 = rhs(&z);
-            let k2 = rhs(&axpy(&z, 0.5 * h, &k1));
-            let k3 = rhs(&axpy(&z, 0.5 * h, &k2));
-            let k4 = rhs(&axpy(&z, h, &k3));
-            for i in 0..4 {
-                z[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-            }
-        }
-        z
+        let c = zeta[3] + self.model.g(y_held) * u_held;
+        let t = self.ts;
+        let x = a.max(0.0).sqrt() * t;
+        let (sin_x, cos_x) = x.sin_cos();
+        let (sinc, p2, p3) = oscillator_functions(x, sin_x, cos_x);
+        let [z1, z2, z3, z4] = *zeta;
+        [
+            z1 + z2 * t * sinc + z3 * t * t * p2 + c * t * t * t * p3,
+            z2 * cos_x + z3 * t * sinc + c * t * t * p2,
+            -a * z2 * t * sinc + z3 * cos_x + c * t * sinc,
+            z4,
+        ]
     }
 
     /// Prior, innovation and posterior at a sample k ≥ 1.
@@ -94,8 +82,42 @@ impl Ehgo {
     }
 }
 
-fn axpy(x: &[f64; 4], a: f64, y: &[f64; 4]) -> [f64; 4] {
-    [x[0] + a * y[0], x[1] + a * y[1], x[2] + a * y[2], x[3] + a * y[3]]
+/// Terms of the series below (enough for x < 1: the first neglected is < 1/21! ≈ 2e-20).
+const SERIES_TERMS: usize = 10;
+
+/// 1/((2k + j)(2k + 1 + j)) for k = 1..=SERIES_TERMS, j = 0, 1, 2: the ratios of consecutive
+/// terms of Σ (−x²)^k/(2k + 1 + j)!.
+const SERIES_RATIOS: [[f64; SERIES_TERMS]; 3] = {
+    let mut r = [[0.0; SERIES_TERMS]; 3];
+    let mut j = 0;
+    while j < 3 {
+        let mut k = 1;
+        while k <= SERIES_TERMS {
+            r[j][k - 1] = 1.0 / (((2 * k + j) * (2 * k + 1 + j)) as f64);
+            k += 1;
+        }
+        j += 1;
+    }
+    r
+};
+
+/// sin(x)/x, (1 − cos x)/x² and (x − sin x)/x³ for x ≥ 0, without cancellation: below 1 by
+/// their Taylor series (nested, Horner-like), from 1 on directly (x − sin x ≥ 0.16·x there).
+fn oscillator_functions(x: f64, sin_x: f64, cos_x: f64) -> (f64, f64, f64) {
+    if x < 1.0 {
+        let x2 = x * x;
+        let series = |j: usize| {
+            let mut acc = 1.0;
+            for k in (0..SERIES_TERMS).rev() {
+                acc = 1.0 - x2 * SERIES_RATIOS[j][k] * acc;
+            }
+            acc
+        };
+        (series(0), 0.5 * series(1), series(2) / 6.0)
+    } else {
+        let x2 = x * x;
+        (sin_x / x, (1.0 - cos_x) / x2, (x - sin_x) / (x2 * x))
+    }
 }
 
 #[cfg(test)]
@@ -108,21 +130,27 @@ mod tests {
         Ehgo::new(80.0, &LAMBDA, 0.01, NominalModel::default()).unwrap()
     }
 
-    /// Closed-form solution of the model part with a, c = ζ4 + ĝu held:
-    /// w = ζ2 − c/a obeys ẅ = −a·w, so w = w0·cos ωt + (ζ3_0/ω)·sin ωt.
-    fn exact(z0: &[f64; 4], a: f64, b: f64, t: f64) -> [f64; 4] {
-        let c = z0[3] + b;
-        let w = a.sqrt();
-        let w0 = z0[1] - c / a;
-        let (s, co) = (w * t).sin_cos();
-        let zeta2 = c / a + w0 * co + z0[2] / w * s;
-        let zeta3 = -w0 * w * s + z0[2] * co;
-        let zeta1 = z0[0] + c / a * t + w0 / w * s + z0[2] / (w * w) * (1.0 - co);
-        [zeta1, zeta2, zeta3, z0[3]]
+    /// Independent oracle: RK4 on ζ̇ = [ζ2, ζ3, ζ4 − a·ζ2 + b, 0] with 4000 sub-steps.
+    fn rk4(z0: &[f64; 4], a: f64, b: f64, t: f64) -> [f64; 4] {
+        let rhs = |z: &[f64; 4]| [z[1], z[2], z[3] - a * z[1] + b, 0.0];
+        let axpy = |x: &[f64; 4], s: f64, y: &[f64; 4]| std::array::from_fn::<f64, 4, _>(|i| x[i] + s * y[i]);
+        let n = 4000;
+        let h = t / n as f64;
+        let mut z = *z0;
+        for _ in 0..n {
+            let k1 = rhs(&z);
+            let k2 = rhs(&axpy(&z, 0.5 * h, &k1));
+            let k3 = rhs(&axpy(&z, 0.5 * h, &k2));
+            let k4 = rhs(&axpy(&z, h, &k3));
+            for i in 0..4 {
+                z[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        z
     }
 
     #[test]
-    fn propagation_matches_the_closed_form_solution() {
+    fn propagation_matches_a_fine_rk4_solution() {
         let obs = observer();
         for (z0, y, u) in [
             ([0.1, 0.5, -30.0, 200.0], 0.0, 40.0),
@@ -131,11 +159,11 @@ mod tests {
         ] {
             let got = obs.propagate(&z0, y, u);
             let a = obs.model.stiffness(y);
-            let expect = exact(&z0, a, obs.model.g(y) * u, 0.01);
+            let expect = rk4(&z0, a, obs.model.g(y) * u, 0.01);
             for i in 0..4 {
                 let scale = 1.0 + expect[i].abs();
                 assert!(
-                    (got[i] - expect[i]).abs() < 1e-8 * scale,
+                    (got[i] - expect[i]).abs() < 1e-12 * scale,
                     "i={i}: {got:?} vs {expect:?}"
                 );
             }
@@ -143,11 +171,24 @@ mod tests {
     }
 
     #[test]
-    fn substeps_follow_the_nominal_oscillator_frequency() {
-        let obs = observer();
-        // √1440.9·0.01/0.02 = 18.98 → 19 sub-steps at mid-stroke.
-        assert_eq!(obs.substeps(0.0), 19);
-        assert!(obs.substeps(2.3) >= obs.substeps(0.0));
+    fn oscillator_functions_are_continuous_across_the_series_switch() {
+        for x in [1.0f64 - 1e-12, 1.0, 1.0 + 1e-12, 0.05, 0.38, 1.7] {
+            let (sinc, p2, p3) = oscillator_functions(x, x.sin(), x.cos());
+            // Reference values by long series (all terms positive-alternating, converge fast).
+            let mut r = [0.0f64; 3];
+            let mut term = [1.0f64, 0.5, 1.0 / 6.0];
+            for k in 1..30 {
+                for (j, rj) in r.iter_mut().enumerate() {
+                    *rj += term[j];
+                    let base = (2 * k + j) as f64;
+                    term[j] *= -x * x / (base * (base + 1.0));
+                }
+            }
+            assert!((sinc - r[0]).abs() < 1e-15, "x={x}");
+            assert!((p2 - r[1]).abs() < 1e-15, "x={x}");
+            assert!((p3 - r[2]).abs() < 2e-15, "x={x}: {p3} vs {}", r[2]);
+        }
+        assert_eq!(oscillator_functions(0.0, 0.0, 1.0), (1.0, 0.5, 1.0 / 6.0));
     }
 
     #[test]
