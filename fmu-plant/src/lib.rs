@@ -3,6 +3,23 @@
 //! adaptive solver, its FMI variable table and its [`fmi2::Model`] implementation.
 //!
 //! In-process use goes through [`Plant`]; the FMU goes through [`PlantFmu`].
+//!
+//! ```
+//! use ehra_plant_model::{Plant, PlantParams};
+//!
+//! let mut plant = Plant::new(PlantParams::default(), 50.0)?; // static equilibrium, t = 0
+//! let ts = 0.01;
+//! for k in 0..100 {
+//!     let t = f64::from(k) * ts;
+//!     let y = plant.outputs();
+//!     plant.set_pump_speed_cmd(500.0 * (0.5 - y.theta_meas)); // saturated at ±u_max inside
+//!     plant.step(t, ts)?;
+//! }
+//! assert!((plant.outputs().theta - 0.5).abs() < 0.05);
+//! let snapshot = plant.clone(); // continues bit for bit, noise included
+//! assert_eq!(snapshot.state(), plant.state());
+//! # Ok::<(), String>(())
+//! ```
 
 #![forbid(unsafe_code)]
 
