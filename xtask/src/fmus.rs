@@ -30,9 +30,13 @@ impl Fmu {
         Ok(info)
     }
 
-    /// The hand-written part of `documentation/index.html` (equations, assumptions), in Markdown.
-    pub fn doc_source(&self) -> String {
-        format!("{}/doc/index.md", self.model_crate_dir)
+    /// The hand-written part of `documentation/index.html` (equations, assumptions), in Markdown:
+    /// the model crate's `doc/index.md` if it has one, else its README.md.
+    pub fn doc_sources(&self) -> [String; 2] {
+        [
+            format!("{}/doc/index.md", self.model_crate_dir),
+            format!("{}/README.md", self.model_crate_dir),
+        ]
     }
 
     /// The golden copy of the rendered `modelDescription.xml`, relative to the repository root.

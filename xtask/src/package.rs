@@ -62,13 +62,19 @@ pub fn fmu_entries(f: &Fmu) -> anyhow::Result<Vec<Entry>> {
     let lib = library_path(f);
     let binary = std::fs::read(&lib)
         .with_context(|| format!("reading {} (is `{}` a cdylib?)", lib.display(), f.cdylib_package))?;
-    let doc_path = repo_root().join(f.doc_source());
-    let hand_written = std::fs::read_to_string(&doc_path).with_context(|| {
-        format!(
-            "reading {}: each FMU ships hand-written documentation (equations, assumptions) in Markdown there",
-            doc_path.display()
-        )
-    })?;
+    let sources = f.doc_sources();
+    let doc_path = sources
+        .iter()
+        .map(|s| repo_root().join(s))
+        .find(|p| p.is_file())
+        .with_context(|| {
+            format!(
+                "{} has no hand-written documentation (equations, assumptions): write {} or {}",
+                f.identifier, sources[0], sources[1]
+            )
+        })?;
+    let hand_written =
+        std::fs::read_to_string(&doc_path).with_context(|| format!("reading {}", doc_path.display()))?;
     let html = crate::docs::index_html(info, Some(&hand_written));
     Ok(vec![
         Entry {
