@@ -6,7 +6,9 @@
 //! several times more accurate than PID and SMC, (b) HOSMC + EHGO chatters far less than
 //! SMC + EHGO, and nothing diverges. Run with `--nocapture` to see the metrics table.
 
-use ehra_controller_model::{Controller, ControllerInputs, ControllerKind, ControllerParams, GainSet};
+use ehra_controller_model::{
+    Controller, ControllerInputs, ControllerKind, ControllerParams, GainSet, S2Estimator,
+};
 use ehra_plant_model::{Plant, PlantParams};
 
 const TS: f64 = 0.01;
@@ -72,6 +74,10 @@ struct Metrics {
 fn run(s: &Scenario, kind: ControllerKind) -> Metrics {
     let mut params = ControllerParams::with_gains(kind, &s.gains);
     params.reference.frequency = s.frequency;
+    run_with(s, params)
+}
+
+fn run_with(s: &Scenario, params: ControllerParams) -> Metrics {
     let u_max = params.u_max;
     let mut ctrl = Controller::new(params).unwrap();
     let plant_params = PlantParams::default();
@@ -234,4 +240,23 @@ fn other_scenarios_do_not_diverge_and_keep_the_ranking() {
             s.name
         );
     }
+}
+
+#[test]
+fn s1_hosmc_with_the_finite_difference_s2_estimate_works_too() {
+    let mut params = ControllerParams::with_gains(ControllerKind::HosmcEhgo, &S1.gains);
+    params.s2_estimator = S2Estimator::FiniteDifference;
+    let fd = run_with(&S1, params);
+    let innovation = run(&S1, ControllerKind::HosmcEhgo);
+    println!(
+        "S1 HOSMC_EHGO s2 by finite difference: rms_e {:.3} mrad, max_e {:.3} mrad, TV(u) {:.1}; \
+         by innovation: rms_e {:.3} mrad, TV(u) {:.1}",
+        fd.rms_e * 1e3,
+        fd.max_e * 1e3,
+        fd.tv_u,
+        innovation.rms_e * 1e3,
+        innovation.tv_u
+    );
+    assert!(!fd.diverged);
+    assert!(fd.rms_e < 10e-3, "{:.3} mrad", fd.rms_e * 1e3);
 }
