@@ -202,6 +202,51 @@ mod tests {
     }
 
     #[test]
+    fn actual_error_dynamics_including_the_nominal_stiffness_are_stable() {
+        // The prior propagates with f̂(y, ζ̂2) = −a·ζ̂2, so the estimation error really evolves by
+        // (I − M·C)·Φ_a, Φ_a = e^{A_a·Ts} with −a in the ζ3 row. M is designed on Φ (SPEC §3.3);
+        // check the real dynamics stay well inside the unit circle over the whole stroke.
+        let model = crate::nominal::NominalModel::default();
+        for alpha0 in [70.0, 80.0] {
+            let ts = 0.01;
+            let m = observer_gain(alpha0, &DEFAULT_LAMBDA, ts).unwrap();
+            for theta in [-2.3, 0.0, 2.3] {
+                let a = model.stiffness(theta);
+                let mut ac = [[0.0; 4]; 4];
+                for i in 0..3 {
+                    ac[i][i + 1] = ts;
+                }
+                ac[2][1] = -a * ts;
+                let phi_a = linalg::expm(&ac);
+                let mut e = phi_a;
+                for (i, row) in e.iter_mut().enumerate() {
+                    for j in 0..4 {
+                        row[j] = phi_a[i][j] - m[i] * phi_a[0][j];
+                    }
+                }
+                // Spectral radius from ‖E^512‖^(1/512), in scaled coordinates.
+                let mut p = e;
+                for i in 0..4 {
+                    for j in 0..4 {
+                        p[i][j] *= ts.powi(i as i32 - j as i32);
+                    }
+                }
+                for _ in 0..9 {
+                    p = linalg::mul(&p, &p);
+                }
+                let rho = linalg::norm_inf(&p).powf(1.0 / 512.0);
+                assert!(rho < 0.9, "alpha0={alpha0} theta={theta}: rho = {rho}");
+                // The designed value e^{−α0·Ts} holds only without the stiffness: the slowest
+                // real pole sits near 0.81 at mid-stroke for α0 = 80 (documented in the README).
+                assert!(
+                    rho > (-alpha0 * ts).exp(),
+                    "alpha0={alpha0} theta={theta}: rho = {rho}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn bad_designs_are_rejected_naming_the_parameter() {
         assert!(
             observer_gain(0.0, &DEFAULT_LAMBDA, 0.01)
