@@ -291,3 +291,30 @@ fn zeta4_matches_a_finite_difference_along_the_trajectory() {
         );
     }
 }
+
+/// With `payload_inertia` the payload mass |F|/g on the drum adds F/g·r² to J, and follows a
+/// payload change between steps: a sudden extra 1000 N accelerates the shaft at −ΔF·r/J_eff.
+#[test]
+fn payload_inertia_follows_the_payload_force() {
+    for with_inertia in [false, true] {
+        let p = PlantParams {
+            payload_inertia: with_inertia,
+            ..PlantParams::default()
+        };
+        let mut plant = Plant::new(p.clone(), 1000.0).unwrap();
+        plant.set_payload_force(2000.0);
+        let d = 1e-6;
+        plant.step(0.0, d).unwrap();
+        let alpha = plant.state()[OMEGA] / d;
+        let j_eff = if with_inertia {
+            p.j + 2000.0 / 9.80665 * p.r * p.r
+        } else {
+            p.j
+        };
+        let expected = -1000.0 * p.r / j_eff;
+        assert!(
+            (alpha - expected).abs() < 1e-3 * expected.abs(),
+            "{alpha} vs {expected}"
+        );
+    }
+}
