@@ -260,3 +260,30 @@ fn s1_hosmc_with_the_finite_difference_s2_estimate_works_too() {
     assert!(!fd.diverged);
     assert!(fd.rms_e < 10e-3, "{:.3} mrad", fd.rms_e * 1e3);
 }
+
+#[test]
+fn the_scenario_experiment_gain_file_matches_the_controller_gain_set() {
+    // scenarios/gains/experiment.ssv is what E1/E2 apply to the FMU; it must be
+    // GainSet::EXPERIMENT wherever it differs from the defaults (the simulation set).
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/gains/experiment.ssv");
+    let Ok(text) = std::fs::read_to_string(path) else {
+        panic!("cannot read {path}");
+    };
+    let value_of = |name: &str| -> Option<f64> {
+        let at = text.find(&format!("name=\"{name}\""))?;
+        let rest = &text[at..];
+        let v = rest.find("value=\"")? + 7;
+        let end = rest[v..].find('"')? + v;
+        rest[v..end].parse().ok()
+    };
+    let sim: std::collections::HashMap<_, _> = GainSet::SIMULATION.parameters().into_iter().collect();
+    for (name, value) in GainSet::EXPERIMENT.parameters() {
+        match value_of(name) {
+            Some(v) => assert_eq!(v, value, "{name} in {path}"),
+            None => assert_eq!(
+                sim[name], value,
+                "{name} missing from {path} but differs from the default"
+            ),
+        }
+    }
+}
