@@ -40,8 +40,32 @@ pub struct StudyMeta {
     pub assumptions: Vec<String>,
     /// One line per scenario id: reference, payload, gain set, paper figures.
     pub scenarios: BTreeMap<String, String>,
-    /// Saturation and stops for the sanity metrics.
+    /// Saturation and stops for the sanity metrics. Left at the default, they are taken from the
+    /// parameters `controller.u_max` and `plant.theta_max` when those are given (see [`Self::limits`]).
     pub limits: Limits,
+}
+
+impl StudyMeta {
+    /// The limits the metrics use: `limits` if the caller set them, else the reported parameter values
+    /// `controller.u_max` / `plant.theta_max` (their first word read as a number), else the defaults.
+    pub fn limits(&self) -> Limits {
+        if self.limits != Limits::default() {
+            return self.limits;
+        }
+        let number = |name: &str| {
+            self.parameters
+                .get(name)?
+                .split_whitespace()
+                .next()?
+                .parse::<f64>()
+                .ok()
+                .filter(|v| *v > 0.0)
+        };
+        Limits {
+            u_max: number("controller.u_max").unwrap_or(self.limits.u_max),
+            theta_max: number("plant.theta_max").unwrap_or(self.limits.theta_max),
+        }
+    }
 }
 
 /// What [`write_study`] wrote and found.
@@ -57,15 +81,20 @@ pub struct StudySummary {
     pub elapsed: Duration,
 }
 
-/// Computes the metrics of every run, judges the claims and writes `metrics.json`, `report.md` and
-/// `plots/<scenario>/<kind>.{png,svg}` into `out_dir`. Plots of different scenarios are drawn in parallel.
-pub fn write_study(out_dir: &Path, runs: &[RunSeries], meta: &StudyMeta) -> Result<StudySummary> {
-    let start = Instant::now();
-    std::fs::create_dir_all(out_dir).with_context(|| format!("cannot create {}", out_dir.display()))?;
+/// The metrics of every run and the verdicts, before anything is written.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    pub table: MetricsTable,
+    pub claims: Vec<Claim>,
+    pub orders: Vec<Claim>,
+}
 
+/// Computes the metrics of every run and judges the claims and the order-of-magnitude checks.
+pub fn analyse(runs: &[RunSeries], meta: &StudyMeta) -> Result<Analysis> {
+    let limits = meta.limits();
     let mut table = MetricsTable::new();
     for run in runs {
-        let m = metrics::compute(run, &meta.limits)?;
+        let m = metrics::compute(run, &limits)?;
         if table
             .entry(run.scenario.clone())
             .or_default()
@@ -77,6 +106,23 @@ pub fn write_study(out_dir: &Path, runs: &[RunSeries], meta: &StudyMeta) -> Resu
     }
     let claims = claims::evaluate_claims(&table);
     let orders = claims::evaluate_orders(&table);
+    Ok(Analysis {
+        table,
+        claims,
+        orders,
+    })
+}
+
+/// Computes the metrics of every run, judges the claims and writes `metrics.json`, `report.md` and
+/// `plots/<scenario>/<kind>.{png,svg}` into `out_dir`. Plots of different scenarios are drawn in parallel.
+pub fn write_study(out_dir: &Path, runs: &[RunSeries], meta: &StudyMeta) -> Result<StudySummary> {
+    let start = Instant::now();
+    std::fs::create_dir_all(out_dir).with_context(|| format!("cannot create {}", out_dir.display()))?;
+    let Analysis {
+        table,
+        claims,
+        orders,
+    } = analyse(runs, meta)?;
     let plots = plot_all(out_dir, runs, &table)?;
 
     let data = report::StudyData {

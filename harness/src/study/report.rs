@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::StudyMeta;
 use super::claims::{CONTROLLERS, Claim, MetricsTable, PID, Verdict, fmt, paper_order};
-use super::metrics::{LOWPASS_CUTOFF_HZ, RunMetrics, WINDOW_START_S};
+use super::metrics::{LOWPASS_CUTOFF_HZ, Limits, RunMetrics, WINDOW_START_S};
 use super::plots::{PlotFile, display_name};
 
 /// What the report is made of.
@@ -27,6 +27,8 @@ struct Json<'a> {
     generated_by: &'static str,
     window_start_s: f64,
     lowpass_cutoff_hz: f64,
+    /// The limits the sanity metrics used.
+    limits: Limits,
     metadata: &'a StudyMeta,
     runs: &'a MetricsTable,
     claims: &'a [Claim],
@@ -40,6 +42,7 @@ pub fn write_json(path: &Path, data: &StudyData) -> Result<()> {
         generated_by: "harness::study",
         window_start_s: WINDOW_START_S,
         lowpass_cutoff_hz: LOWPASS_CUTOFF_HZ,
+        limits: data.meta.limits(),
         metadata: data.meta,
         runs: data.table,
         claims: data.claims,
@@ -84,11 +87,12 @@ pub fn render_markdown(data: &StudyData) -> String {
         let _ = writeln!(md, "- {} — {}", verdict_line(c), c.statement);
     }
     let _ = writeln!(md);
-    claims_section(&mut md, "## The paper's claims", data.claims);
+    claims_section(&mut md, "## The paper's claims", data.claims, true);
     claims_section(
         &mut md,
         "## Order-of-magnitude checks (SPEC §6: far outside these points to a bug, not to tuning)",
         data.orders,
+        false,
     );
     agreement_section(&mut md, data);
     metrics_section(&mut md, data);
@@ -98,8 +102,16 @@ pub fn render_markdown(data: &StudyData) -> String {
     md
 }
 
-fn claims_section(md: &mut String, heading: &str, claims: &[Claim]) {
+fn claims_section(md: &mut String, heading: &str, claims: &[Claim], intro: bool) {
     let _ = writeln!(md, "{heading}\n");
+    if intro {
+        let _ = writeln!(
+            md,
+            "Each rule's thresholds are constants in `harness/src/study/claims.rs`, fixed from the wording of \
+         the claim before any result was seen; a claim holds only if its rule passes in every scenario it \
+         was checked in (variants such as `E1x` included).\n"
+        );
+    }
     for c in claims {
         let _ = writeln!(md, "### ({}) {}\n", c.id, c.statement);
         let _ = writeln!(md, "Rule: {}.\n", c.rule);
@@ -297,7 +309,8 @@ fn parameters_section(md: &mut String, meta: &StudyMeta) {
     let _ = writeln!(
         md,
         "Limits used by the sanity metrics: u_max = {} rad/s, stops at ±{} rad.\n",
-        meta.limits.u_max, meta.limits.theta_max
+        meta.limits().u_max,
+        meta.limits().theta_max
     );
     if !meta.assumptions.is_empty() {
         for a in &meta.assumptions {

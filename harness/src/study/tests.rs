@@ -154,11 +154,19 @@ fn a_failing_claim_is_reported_as_such() {
         .unwrap();
     let chatter = synthetic_run("S2", "smc_ehgo");
     run.columns.insert(col::U.into(), chatter.columns[col::U].clone());
-    // And only two scenarios' worth of PID results for (d): drop S2/pid.
+    // And S2/pid was not run: (d) cannot be judged.
     runs.retain(|r| !(r.scenario == "S2" && r.controller == "pid"));
-    let dir = tempfile::tempdir().unwrap();
-    let summary = write_study(dir.path(), &runs, &meta()).unwrap();
-    let report = std::fs::read_to_string(&summary.report_md).unwrap();
+    // The report without plots (drawing them is the smoke test's job, and slow in debug builds).
+    let analysis = analyse(&runs, &meta()).unwrap();
+    let meta = meta();
+    let data = report::StudyData {
+        table: &analysis.table,
+        claims: &analysis.claims,
+        orders: &analysis.orders,
+        plots: &[],
+        meta: &meta,
+    };
+    let report = report::render_markdown(&data);
     assert!(report.contains("**Claim (b): does not hold**"), "{report}");
     assert!(report.contains("(b) fails in: S2"), "{report}");
     assert!(report.contains("**Claim (d): not evaluated**"), "{report}");
@@ -166,6 +174,9 @@ fn a_failing_claim_is_reported_as_such() {
         report.contains("Not run, so not part of this verdict: S2/pid"),
         "{report}"
     );
+    assert!(report.contains("**Claim (a): holds**"), "{report}");
+    // Table cells stay cells: the only `|` in a detail is escaped.
+    assert!(!report.contains("|difference|"));
 }
 
 #[test]
@@ -199,4 +210,32 @@ fn csv_round_trip_and_bad_input() {
         .unwrap_err()
         .to_string();
     assert!(err.contains(col::THETA_REF), "{err}");
+}
+
+#[test]
+fn limits_come_from_the_parameters_unless_set() {
+    let mut meta = meta();
+    assert_eq!(meta.limits(), Limits::default());
+    meta.parameters
+        .insert("controller.u_max".into(), "200 rad/s (default)".into());
+    meta.parameters
+        .insert("plant.theta_max".into(), "not a number".into());
+    assert_eq!(
+        meta.limits(),
+        Limits {
+            u_max: 200.0,
+            theta_max: metrics::DEFAULT_THETA_MAX
+        }
+    );
+    meta.limits = Limits {
+        u_max: 100.0,
+        theta_max: 1.0,
+    };
+    assert_eq!(
+        meta.limits(),
+        Limits {
+            u_max: 100.0,
+            theta_max: 1.0
+        }
+    );
 }
