@@ -1,0 +1,331 @@
+//! The `harness` binary against the packaged FMUs: a good run, bad FMUs (bad XML, missing binary,
+//! wrong GUID, built here from the packaged FMU with the zip crate), bad scenario files, and a run
+//! that fails mid-way. Each failure must give a clear message and a non-zero exit code.
+//!
+//! The FMUs are looked for in `$HARNESS_FMU_DIR`, else `<repo>/target/fmu/` (the test command
+//! packages first). If they are absent the tests fail with a message saying so.
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn fmu_dir() -> PathBuf {
+    let dir = std::env::var_os("HARNESS_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
+    for f in ["ehra_plant.fmu", "ehra_controller.fmu"] {
+        assert!(
+            dir.join(f).is_file(),
+            "{} is missing: run `cargo xtask package` first (or set HARNESS_FMU_DIR)",
+            dir.join(f).display()
+        );
+    }
+    dir
+}
+
+fn harness(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("harness runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A closed-loop .ssd in `dir` using the given plant FMU and the packaged controller.
+fn write_ssd(dir: &Path, plant: &Path, controller: &Path) -> PathBuf {
+    let conns: String = [
+        ("plant", "theta_meas", "controller", "theta_meas"),
+        ("plant", "p1_meas", "controller", "p1_meas"),
+        ("plant", "p2_meas", "controller", "p2_meas"),
+        ("controller", "pump_speed_cmd", "plant", "pump_speed_cmd"),
+    ]
+    .iter()
+    .map(|(a, b, c, d)| {
+        format!(
+            r#"<ssd:Connection startElement="{a}" startConnector="{b}" endElement="{c}" endConnector="{d}"/>"#
+        )
+    })
+    .collect();
+    let text = format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="loop">
+  <ssd:System name="loop">
+    <ssd:Elements>
+      <ssd:Component name="plant" source="{}" implementation="CoSimulation"/>
+      <ssd:Component name="controller" source="{}" implementation="CoSimulation"/>
+    </ssd:Elements>
+    <ssd:Connections>{conns}</ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="2"/>
+</ssd:SystemStructureDescription>"#,
+        plant.display(),
+        controller.display()
+    );
+    let p = dir.join("loop.ssd");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn write_scenario(dir: &Path, name: &str, system: &Path, extra: &str) -> PathBuf {
+    let text = format!(
+        "description = \"test\"\nsystem = \"{}\"\nstop_time = 2.0\nstep = 0.01\nseed = 1\n{extra}\n",
+        system.display()
+    );
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Copy `src` to `dst` changing entries: `edit(name, bytes)` returns the new bytes or None to drop.
+fn rewrite_fmu(src: &Path, dst: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>) {
+    let mut zin = zip::ZipArchive::new(std::fs::File::open(src).unwrap()).unwrap();
+    let mut zout = zip::ZipWriter::new(std::fs::File::create(dst).unwrap());
+    for i in 0..zin.len() {
+        let mut e = zin.by_index(i).unwrap();
+        let name = e.name().unwrap().to_string();
+        if e.is_dir() {
+            continue;
+        }
+        let mut data = Vec::new();
+        e.read_to_end(&mut data).unwrap();
+        if let Some(d) = edit(&name, data) {
+            zout.start_file(name.as_str(), zip::write::SimpleFileOptions::default())
+                .unwrap();
+            zout.write_all(&d).unwrap();
+        }
+    }
+    zout.finish().unwrap();
+}
+
+#[test]
+fn a_good_run_writes_the_fmpy_layout_and_is_reproducible() {
+    let fmus = fmu_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = write_ssd(
+        dir.path(),
+        &fmus.join("ehra_plant.fmu"),
+        &fmus.join("ehra_controller.fmu"),
+    );
+    let sc = write_scenario(
+        dir.path(),
+        "ok.toml",
+        &ssd,
+        "[parameters.controller]\ncontroller = \"HOSMC_EHGO\"\n[[inputs]]\nvariable = \"plant.payload_force\"\npoints = [[0.0, 50.0]]",
+    );
+    let o = harness(&["run", sc.to_str().unwrap(), "-o", "a.csv"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = harness(&["run", sc.to_str().unwrap(), "-o", "b.csv"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let a = std::fs::read_to_string(dir.path().join("a.csv")).unwrap();
+    assert_eq!(
+        a,
+        std::fs::read_to_string(dir.path().join("b.csv")).unwrap(),
+        "runs must be reproducible bit for bit"
+    );
+    let mut lines = a.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "\"time\"");
+    for col in [
+        "\"plant.theta\"",
+        "\"plant.theta_meas\"",
+        "\"controller.pump_speed_cmd\"",
+        "\"controller.theta_ref\"",
+        "\"plant.zeta4\"",
+        "\"controller.zeta4_hat\"",
+    ] {
+        assert!(header.contains(&col), "missing {col} in {header:?}");
+    }
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 201, "t = 0, 0.01, …, 2.0");
+    assert_eq!(rows[200][0], 2.0);
+    assert_eq!(rows[37][0], 37.0 * 0.01, "integer time t_k = t0 + k·h");
+    assert!(rows.iter().flatten().all(|v| v.is_finite()));
+}
+
+#[test]
+fn malformed_fmus_give_clear_errors() {
+    let fmus = fmu_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let plant = fmus.join("ehra_plant.fmu");
+    let ctrl = fmus.join("ehra_controller.fmu");
+    let cases: Vec<(&str, Box<dyn Fn(&str, Vec<u8>) -> Option<Vec<u8>>>, &str)> = vec![
+        (
+            "bad_xml.fmu",
+            Box::new(|n, d| {
+                if n == "modelDescription.xml" {
+                    Some(d[..d.len() / 2].to_vec())
+                } else {
+                    Some(d)
+                }
+            }),
+            "modelDescription.xml:",
+        ),
+        (
+            "no_binary.fmu",
+            Box::new(|n, d| if n.starts_with("binaries/") { None } else { Some(d) }),
+            "missing binary binaries/linux64/ehra_plant.so",
+        ),
+        (
+            "wrong_guid.fmu",
+            Box::new(|n, d| {
+                if n == "modelDescription.xml" {
+                    let s = String::from_utf8(d).unwrap();
+                    let i = s.find("guid=\"").unwrap() + 6;
+                    Some(
+                        format!(
+                            "{}00000000-0000-0000-0000-000000000000{}",
+                            &s[..i],
+                            &s[s[i..].find('"').unwrap() + i..]
+                        )
+                        .into_bytes(),
+                    )
+                } else {
+                    Some(d)
+                }
+            }),
+            "fmi2Instantiate of \"plant\"",
+        ),
+    ];
+    for (name, edit, expected) in cases {
+        let sub = dir.path().join(name.trim_end_matches(".fmu"));
+        std::fs::create_dir_all(&sub).unwrap();
+        let bad = sub.join(name);
+        rewrite_fmu(&plant, &bad, edit);
+        let ssd = write_ssd(&sub, &bad, &ctrl);
+        let sc = write_scenario(&sub, "s.toml", &ssd, "");
+        let o = harness(&["run", sc.to_str().unwrap(), "-o", "x.csv"], &sub);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{name}: must fail");
+        assert!(err.contains(expected), "{name}: expected `{expected}` in:\n{err}");
+        assert!(
+            !sub.join("x.csv").exists(),
+            "{name}: no result file for a run that never started"
+        );
+    }
+}
+
+#[test]
+fn bad_scenarios_give_file_line_and_key() {
+    let fmus = fmu_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = write_ssd(
+        dir.path(),
+        &fmus.join("ehra_plant.fmu"),
+        &fmus.join("ehra_controller.fmu"),
+    );
+    let cases = [
+        (
+            "unknown_var.toml",
+            "[parameters.plant]\nbogus_gain = 1.0",
+            "unknown_var.toml:7:1: key `parameters.plant.bogus_gain`: instance \"plant\"",
+        ),
+        (
+            "wrong_type.toml",
+            "[parameters.plant]\nT_c = true",
+            "key `parameters.plant.T_c`: \"plant.T_c\" is of type Real, but a Boolean",
+        ),
+        (
+            "output_set.toml",
+            "[parameters.plant]\ntheta = 1.0",
+            "only parameters and inputs can be set",
+        ),
+        (
+            "unknown_key.toml",
+            "colour = \"red\"",
+            "unknown_key.toml:6:1: unknown field `colour`",
+        ),
+        (
+            "unknown_record.toml",
+            "record = [\"plant.thetta\"]",
+            "instance \"plant\" has no variable \"thetta\"",
+        ),
+        (
+            "bad_enum.toml",
+            "[parameters.controller]\ncontroller = \"LQR\"",
+            "no enumeration item \"LQR\"",
+        ),
+    ];
+    for (name, extra, expected) in cases {
+        let sc = write_scenario(dir.path(), name, &ssd, extra);
+        let o = harness(&["run", sc.to_str().unwrap(), "-o", "x.csv"], dir.path());
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{name}: must fail");
+        assert!(err.contains(expected), "{name}: expected `{expected}` in:\n{err}");
+    }
+    let text = std::fs::read_to_string(dir.path().join("unknown_var.toml"))
+        .unwrap()
+        .replace("step = 0.01", "step = \"small\"");
+    std::fs::write(dir.path().join("wrong_step.toml"), text).unwrap();
+    let o = harness(&["run", "wrong_step.toml"], dir.path());
+    assert!(
+        !o.status.success() && stderr(&o).contains("wrong_step.toml:4:"),
+        "{}",
+        stderr(&o)
+    );
+
+    let o = harness(&["run", "does_not_exist.toml"], dir.path());
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("cannot read scenario file does_not_exist.toml"),
+        "{}",
+        stderr(&o)
+    );
+    let sc = write_scenario(dir.path(), "no_system.toml", Path::new("nowhere.ssp"), "");
+    let o = harness(&["run", sc.to_str().unwrap()], dir.path());
+    assert!(
+        !o.status.success() && stderr(&o).contains("nowhere.ssp does not exist"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_run_failing_midway_names_the_call_and_leaves_an_incomplete_csv() {
+    let fmus = fmu_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = write_ssd(
+        dir.path(),
+        &fmus.join("ehra_plant.fmu"),
+        &fmus.join("ehra_controller.fmu"),
+    );
+    // A communication step that is not a whole multiple of the controller's Ts = 10 ms.
+    let sc = write_scenario(dir.path(), "bad_step.toml", &ssd, "").to_path_buf();
+    let text = std::fs::read_to_string(&sc)
+        .unwrap()
+        .replace("step = 0.01", "step = 0.004");
+    std::fs::write(&sc, text).unwrap();
+    let o = harness(&["run", sc.to_str().unwrap(), "-o", "out.csv"], dir.path());
+    let err = stderr(&o);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("on instance \"controller\" at t = "), "{err}");
+    assert!(err.contains("the FMU's last message"), "{err}");
+    assert!(!dir.path().join("out.csv").exists());
+    let partial = std::fs::read_to_string(dir.path().join("out.incomplete.csv")).unwrap();
+    assert!(
+        partial.lines().count() >= 2,
+        "the header and the rows computed before the failure"
+    );
+}
+
+#[test]
+fn info_lists_variables_and_dependencies() {
+    let fmus = fmu_dir();
+    let o = harness(
+        &["info", fmus.join("ehra_controller.fmu").to_str().unwrap()],
+        Path::new("."),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("pump_speed_cmd")
+            && out.contains("output pump_speed_cmd depends directly on: theta_meas"),
+        "{out}"
+    );
+}
