@@ -8,6 +8,8 @@ use std::sync::Mutex;
 
 use fmi2_sys::*;
 
+pub mod raw;
+
 /// One message the FMU sent to the logger.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogLine {
