@@ -1,0 +1,456 @@
+//! Every FMI 2.0 function called in every reachable state of both packaged FMUs, through the
+//! real C ABI of the built `.so` (dlopen). The expected table is written here from the
+//! standard (FMI 2.0.1 §4.2.4), independently of the shim's own table.
+//!
+//! SAFETY (whole file): every `unsafe` block calls a function pointer of the loaded FMU with a
+//! live instance and arguments valid for that function (arrays of the declared length, live
+//! FMU states), which is exactly what this test varies: the state, not the argument validity.
+#![allow(clippy::undocumented_unsafe_blocks)]
+
+use std::ptr;
+use std::sync::Arc;
+
+use fmi2_sys::*;
+use harness::fmu::Fmu;
+use integration_tests::raw::{Raw, load};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum State {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+}
+use State::*;
+
+const ALL: [State; 6] = [
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+];
+
+/// How a call may answer when it is legal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Legal {
+    /// fmi2OK or fmi2Warning.
+    Ok,
+    /// The function is legal here but not provided: fmi2Error with "not supported".
+    Unsupported,
+    /// A status query with no answer of this type: fmi2Discard.
+    Discard,
+}
+
+struct Case {
+    name: &'static str,
+    allowed: &'static [State],
+    legal: Legal,
+}
+
+const ANY: &[State] = &[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+];
+const GETTERS: &[State] = &[InitializationMode, StepComplete, StepFailed, Terminated, Error];
+const SETTERS: &[State] = &[Instantiated, InitializationMode, StepComplete];
+const STATUS: &[State] = &[StepComplete, StepFailed, Terminated];
+
+const CASES: &[Case] = &[
+    Case {
+        name: "fmi2SetDebugLogging",
+        allowed: ANY,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2SetupExperiment",
+        allowed: &[Instantiated],
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2EnterInitializationMode",
+        allowed: &[Instantiated],
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2ExitInitializationMode",
+        allowed: &[InitializationMode],
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2Terminate",
+        allowed: &[StepComplete, StepFailed],
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2Reset",
+        allowed: ANY,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2GetReal",
+        allowed: GETTERS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2GetInteger",
+        allowed: GETTERS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2GetBoolean",
+        allowed: GETTERS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2GetString",
+        allowed: GETTERS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2SetReal",
+        allowed: SETTERS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2SetInteger",
+        allowed: SETTERS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2SetBoolean",
+        allowed: SETTERS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2SetString",
+        allowed: SETTERS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2GetFMUstate",
+        allowed: ANY,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2SetFMUstate",
+        allowed: ANY,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2FreeFMUstate",
+        allowed: ANY,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2SerializedFMUstateSize",
+        allowed: ANY,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2SerializeFMUstate",
+        allowed: ANY,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2DeSerializeFMUstate",
+        allowed: ANY,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2GetDirectionalDerivative",
+        allowed: GETTERS,
+        legal: Legal::Unsupported,
+    },
+    Case {
+        name: "fmi2SetRealInputDerivatives",
+        allowed: SETTERS,
+        legal: Legal::Unsupported,
+    },
+    Case {
+        name: "fmi2GetRealOutputDerivatives",
+        allowed: &[StepComplete, StepFailed, Terminated, Error],
+        legal: Legal::Unsupported,
+    },
+    Case {
+        name: "fmi2DoStep",
+        allowed: &[StepComplete],
+        legal: Legal::Ok,
+    },
+    // Only legal while an asynchronous step is in progress, which these FMUs never have.
+    Case {
+        name: "fmi2CancelStep",
+        allowed: &[],
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2GetStatus",
+        allowed: STATUS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2GetRealStatus",
+        allowed: STATUS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2GetIntegerStatus",
+        allowed: STATUS,
+        legal: Legal::Discard,
+    },
+    Case {
+        name: "fmi2GetBooleanStatus",
+        allowed: STATUS,
+        legal: Legal::Ok,
+    },
+    Case {
+        name: "fmi2GetStringStatus",
+        allowed: STATUS,
+        legal: Legal::Discard,
+    },
+];
+
+/// What an FMU needs to reach each state.
+struct Subject {
+    name: &'static str,
+    /// An input to set with a harmless value.
+    input: &'static str,
+    step: f64,
+    /// Real parameters that make the first step end in fmi2Discard; `None`: this FMU never discards.
+    discard_with: Option<&'static [(&'static str, f64)]>,
+}
+
+const PLANT: Subject = Subject {
+    name: "ehra_plant",
+    input: "pump_speed_cmd",
+    step: 0.01,
+    discard_with: Some(&[("solver_max_step", 1e-6)]),
+};
+const CONTROLLER: Subject = Subject {
+    name: "ehra_controller",
+    input: "theta_meas",
+    step: 0.01,
+    discard_with: None,
+};
+
+fn instance_in(fmu: &Arc<Fmu>, subject: &Subject, state: State) -> Option<Raw> {
+    let mut raw = Raw::new(fmu);
+    match state {
+        Instantiated => {}
+        InitializationMode => {
+            assert_eq!(raw.setup(), fmi2OK);
+            assert_eq!(raw.enter_init(), fmi2OK);
+        }
+        StepComplete => raw.initialise(),
+        StepFailed => {
+            let params = subject.discard_with?;
+            raw.initialise_with(params, &[("solver_max_substeps", 1)], &[]);
+            assert_eq!(raw.step(subject.step), fmi2Discard, "{:?}", raw.book.lines());
+        }
+        Terminated => {
+            raw.initialise();
+            assert_eq!(raw.step(subject.step), fmi2OK);
+            assert_eq!(raw.terminate(), fmi2OK);
+        }
+        Error => {
+            raw.initialise();
+            // SAFETY: a live instance; the wrong communication point is the point.
+            assert_eq!(
+                unsafe { (raw.lib().do_step)(raw.c, 123.0, subject.step, 0) },
+                fmi2Error
+            );
+        }
+    }
+    raw.book.clear();
+    Some(raw)
+}
+
+/// Calls `name` with valid arguments. `donor` is an FMU state of another instance of this FMU.
+fn call(raw: &Raw, subject: &Subject, name: &str, donor: fmi2FMUstate) -> fmi2Status {
+    let lib = raw.lib();
+    let c = raw.c;
+    let input = raw.vr(subject.input);
+    let output = raw.fmu.model_description().outputs[0].variable;
+    let output = raw.fmu.model_description().variables[output].value_reference;
+    let mut real = 0.0;
+    let mut int = 0;
+    let mut boolean = 0;
+    let mut string: fmi2String = ptr::null();
+    let mut status = fmi2OK;
+    let mut state: fmi2FMUstate = ptr::null_mut();
+    let mut size = 0usize;
+    unsafe {
+        match name {
+            "fmi2SetDebugLogging" => (lib.set_debug_logging)(c, fmi2True, 0, ptr::null()),
+            "fmi2SetupExperiment" => (lib.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0),
+            "fmi2EnterInitializationMode" => (lib.enter_initialization_mode)(c),
+            "fmi2ExitInitializationMode" => (lib.exit_initialization_mode)(c),
+            "fmi2Terminate" => (lib.terminate)(c),
+            "fmi2Reset" => (lib.reset)(c),
+            "fmi2GetReal" => (lib.get_real)(c, &output, 1, &mut real),
+            "fmi2GetInteger" => (lib.get_integer)(c, ptr::null(), 0, &mut int),
+            "fmi2GetBoolean" => (lib.get_boolean)(c, ptr::null(), 0, &mut boolean),
+            "fmi2GetString" => (lib.get_string)(c, ptr::null(), 0, &mut string),
+            "fmi2SetReal" => (lib.set_real)(c, &input, 1, &0.0),
+            "fmi2SetInteger" => (lib.set_integer)(c, ptr::null(), 0, ptr::null()),
+            "fmi2SetBoolean" => (lib.set_boolean)(c, ptr::null(), 0, ptr::null()),
+            "fmi2SetString" => (lib.set_string)(c, ptr::null(), 0, ptr::null()),
+            "fmi2GetFMUstate" => {
+                let s = (lib.get_fmu_state)(c, &mut state);
+                if !state.is_null() {
+                    assert_eq!((lib.free_fmu_state)(c, &mut state), fmi2OK);
+                }
+                s
+            }
+            "fmi2SetFMUstate" => (lib.set_fmu_state)(c, donor),
+            "fmi2FreeFMUstate" => (lib.free_fmu_state)(c, &mut state),
+            "fmi2SerializedFMUstateSize" => (lib.serialized_fmu_state_size)(c, donor, &mut size),
+            "fmi2SerializeFMUstate" => {
+                let mut buf = vec![0 as fmi2Byte; 1 << 16];
+                (lib.serialize_fmu_state)(c, donor, buf.as_mut_ptr(), buf.len())
+            }
+            "fmi2DeSerializeFMUstate" => {
+                let bytes = serialized(raw, donor);
+                let s = (lib.de_serialize_fmu_state)(c, bytes.as_ptr(), bytes.len(), &mut state);
+                if !state.is_null() {
+                    let _ = (lib.free_fmu_state)(c, &mut state);
+                }
+                s
+            }
+            "fmi2GetDirectionalDerivative" => (lib.get_directional_derivative)(
+                c,
+                ptr::null(),
+                0,
+                ptr::null(),
+                0,
+                ptr::null(),
+                ptr::null_mut(),
+            ),
+            "fmi2SetRealInputDerivatives" => {
+                (lib.set_real_input_derivatives)(c, ptr::null(), 0, ptr::null(), ptr::null())
+            }
+            "fmi2GetRealOutputDerivatives" => {
+                (lib.get_real_output_derivatives)(c, ptr::null(), 0, ptr::null(), ptr::null_mut())
+            }
+            "fmi2DoStep" => (lib.do_step)(c, raw.t, subject.step, fmi2True),
+            "fmi2CancelStep" => (lib.cancel_step)(c),
+            "fmi2GetStatus" => (lib.get_status)(c, fmi2DoStepStatus, &mut status),
+            "fmi2GetRealStatus" => (lib.get_real_status)(c, fmi2LastSuccessfulTime, &mut real),
+            "fmi2GetIntegerStatus" => (lib.get_integer_status)(c, fmi2DoStepStatus, &mut int),
+            "fmi2GetBooleanStatus" => (lib.get_boolean_status)(c, fmi2Terminated, &mut boolean),
+            "fmi2GetStringStatus" => (lib.get_string_status)(c, fmi2DoStepStatus, &mut string),
+            other => panic!("no call for {other}"),
+        }
+    }
+}
+
+fn serialized(raw: &Raw, donor: fmi2FMUstate) -> Vec<fmi2Byte> {
+    let lib = raw.lib();
+    let mut size = 0usize;
+    // The donor instance's bytes: obtained on a fresh instance in a state where it is legal.
+    let helper = Raw::new(&raw.fmu);
+    unsafe {
+        assert_eq!(
+            (lib.serialized_fmu_state_size)(helper.c, donor, &mut size),
+            fmi2OK
+        );
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(
+            (lib.serialize_fmu_state)(helper.c, donor, bytes.as_mut_ptr(), size),
+            fmi2OK
+        );
+        bytes
+    }
+}
+
+fn check_matrix(subject: &Subject) -> usize {
+    let fmu = load(subject.name);
+    let donor_instance = instance_in(&fmu, subject, StepComplete).unwrap();
+    let mut donor: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(
+        unsafe { (fmu.library().get_fmu_state)(donor_instance.c, &mut donor) },
+        fmi2OK
+    );
+
+    let mut calls = 0;
+    let mut failures = Vec::new();
+    for case in CASES {
+        for &state in &ALL {
+            let Some(mut raw) = instance_in(&fmu, subject, state) else {
+                continue;
+            };
+            let status = call(&raw, subject, case.name, donor);
+            calls += 1;
+            let lines = raw.book.lines();
+            let illegal_logged = lines.iter().any(|l| {
+                l.message
+                    .contains(&format!("{}: illegal call sequence", case.name))
+            });
+            let verdict = if case.allowed.contains(&state) {
+                match case.legal {
+                    Legal::Ok => (status == fmi2OK || status == fmi2Warning) && !illegal_logged,
+                    Legal::Unsupported => {
+                        status == fmi2Error && lines.iter().any(|l| l.message.contains("not supported"))
+                    }
+                    Legal::Discard => status == fmi2Discard && !illegal_logged,
+                }
+            } else {
+                status == fmi2Error && illegal_logged
+            };
+            if !verdict {
+                failures.push(format!(
+                    "{} in {state:?}: status {status}, log {lines:?}",
+                    case.name
+                ));
+            }
+            // Whatever happened, the instance is not fatal: reset brings it back (not needed after
+            // FreeInstance, which is not in this table).
+            assert_eq!(
+                raw.reset(),
+                fmi2OK,
+                "{} in {state:?}: reset failed: {:?}",
+                case.name,
+                raw.book.lines()
+            );
+        }
+    }
+    unsafe { (fmu.library().free_fmu_state)(donor_instance.c, &mut donor) };
+
+    // fmi2FreeInstance is legal in every state: free one instance in each.
+    for &state in &ALL {
+        if let Some(raw) = instance_in(&fmu, subject, state) {
+            drop(raw);
+            calls += 1;
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {calls} calls misbehaved:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+    calls
+}
+
+#[test]
+fn plant_function_by_state_matrix() {
+    let calls = check_matrix(&PLANT);
+    println!("ehra_plant: {calls} calls checked");
+    assert_eq!(calls, CASES.len() * ALL.len() + ALL.len());
+}
+
+#[test]
+fn controller_function_by_state_matrix() {
+    let calls = check_matrix(&CONTROLLER);
+    println!(
+        "ehra_controller: {calls} calls checked (the controller never discards, so no step-failed state)"
+    );
+    assert_eq!(calls, CASES.len() * (ALL.len() - 1) + ALL.len() - 1);
+}
