@@ -4,6 +4,7 @@
 
 use std::collections::HashMap;
 use std::ops::Range;
+use std::path::Path;
 use std::sync::Arc;
 
 use anyhow::{Result, anyhow, bail};
@@ -12,7 +13,7 @@ use crate::algorithm::{Exchange, Link, exchange_order};
 use crate::fmu::instance::settable;
 use crate::fmu::{Causality, Fmu, ModelDescription, Value, VarType};
 use crate::scenario::{InputSchedule, Record, ScenarioFile, split_name, toml_to_value};
-use crate::ssp::read_ssv;
+use crate::ssp::{SystemStructure, read_ssv};
 use crate::system::LoadedSystem;
 
 /// A value to set before initialisation (parameters) or in initialisation mode (inputs).
@@ -172,7 +173,7 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
         let values = read_ssv(&path)
             .map_err(|e| sc.error(pf.file.span(), format!("key `parameter_files.file`: {e:#}")))?;
         for (n, v) in values {
-            let s = resolve_setting(mds[i], &names[i], &n, &v)
+            let s = resolve_setting(mds[i], names[i], &n, &v)
                 .map_err(|e| sc.error(pf.file.span(), format!("parameter file {}: {e}", path.display())))?;
             upsert(&mut settings[i], s);
         }
@@ -196,7 +197,7 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
         let v = Value::Integer(*seed.get_ref() as i32);
         for i in 0..comps.len() {
             if mds[i].variable("seed").is_some() {
-                let s = resolve_setting(mds[i], &names[i], "seed", &v)
+                let s = resolve_setting(mds[i], names[i], "seed", &v)
                     .map_err(|e| sc.error(seed.span(), format!("key `seed`: {e}")))?;
                 upsert(&mut settings[i], s);
             }
@@ -216,83 +217,7 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
         upsert(&mut settings[i], s);
     }
 
-    // Connections: names, causalities, types, one source per input.
-    let mut links = Vec::new();
-    for c in &system.structure.connections {
-        let from_i = system
-            .index_of(&c.start_element)
-            .expect("checked by the SSP reader");
-        let to_i = system
-            .index_of(&c.end_element)
-            .expect("checked by the SSP reader");
-        let what = format!(
-            "{}: connection {}.{} → {}.{}",
-            system.path.display(),
-            c.start_element,
-            c.start_connector,
-            c.end_element,
-            c.end_connector
-        );
-        let var = |i: usize, n: &str| -> Result<usize> {
-            mds[i]
-                .index_of(n)
-                .ok_or_else(|| anyhow!("{what}: instance \"{}\" has no variable \"{n}\"", names[i]))
-        };
-        let (a, b) = (var(from_i, &c.start_connector)?, var(to_i, &c.end_connector)?);
-        let (va, vb) = (&mds[from_i].variables[a], &mds[to_i].variables[b]);
-        if va.causality != Causality::Output {
-            bail!(
-                "{what}: the start \"{}.{}\" is {} (must be an output)",
-                c.start_element,
-                va.name,
-                va.causality
-            );
-        }
-        if vb.causality != Causality::Input {
-            bail!(
-                "{what}: the end \"{}.{}\" is {} (must be an input)",
-                c.end_element,
-                vb.name,
-                vb.causality
-            );
-        }
-        if va.var_type.api() != vb.var_type.api() {
-            bail!(
-                "{what}: connects a {} output to a {} input",
-                va.var_type,
-                vb.var_type
-            );
-        }
-        for (comp, conn, v) in [
-            (&c.start_element, &c.start_connector, va),
-            (&c.end_element, &c.end_connector, vb),
-        ] {
-            let declared = system
-                .structure
-                .component(comp)
-                .and_then(|k| k.connectors.iter().find(|x| &x.name == conn));
-            if let Some(t) = declared.and_then(|d| d.var_type) {
-                if t.api() != v.var_type.api() {
-                    bail!(
-                        "{what}: connector {comp}.{conn} is declared {t} but the FMU variable is {}",
-                        v.var_type
-                    );
-                }
-            }
-        }
-        let link = Link {
-            from: (from_i, a),
-            to: (to_i, b),
-        };
-        if links.iter().any(|l: &Link| l.to == link.to) {
-            bail!(
-                "{what}: input {}.{} is connected more than once",
-                c.end_element,
-                vb.name
-            );
-        }
-        links.push(link);
-    }
+    let links = resolve_links(&system.structure, &mds, &system.path)?;
     let inst_mds: Vec<(&str, &ModelDescription)> = names.iter().copied().zip(mds.iter().copied()).collect();
     let (exchanges, n_slots) = exchange_order(&inst_mds, &links)?;
 
@@ -442,6 +367,98 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
     })
 }
 
+/// Check every connection of `structure` (variables exist, output → input, same type, declared
+/// connector types agree, one source per input) and resolve it to variable indices.
+pub fn resolve_links(
+    structure: &SystemStructure,
+    mds: &[&ModelDescription],
+    source: &Path,
+) -> Result<Vec<Link>> {
+    let mut links = Vec::new();
+    for c in &structure.connections {
+        let from_i = structure
+            .components
+            .iter()
+            .position(|k| k.name == c.start_element)
+            .expect("checked by the SSP reader");
+        let to_i = structure
+            .components
+            .iter()
+            .position(|k| k.name == c.end_element)
+            .expect("checked by the SSP reader");
+        let what = format!(
+            "{}: connection {}.{} → {}.{}",
+            source.display(),
+            c.start_element,
+            c.start_connector,
+            c.end_element,
+            c.end_connector
+        );
+        let var = |i: usize, n: &str| -> Result<usize> {
+            mds[i].index_of(n).ok_or_else(|| {
+                anyhow!(
+                    "{what}: instance \"{}\" has no variable \"{n}\"",
+                    structure.components[i].name
+                )
+            })
+        };
+        let (a, b) = (var(from_i, &c.start_connector)?, var(to_i, &c.end_connector)?);
+        let (va, vb) = (&mds[from_i].variables[a], &mds[to_i].variables[b]);
+        if va.causality != Causality::Output {
+            bail!(
+                "{what}: the start \"{}.{}\" is {} (must be an output)",
+                c.start_element,
+                va.name,
+                va.causality
+            );
+        }
+        if vb.causality != Causality::Input {
+            bail!(
+                "{what}: the end \"{}.{}\" is {} (must be an input)",
+                c.end_element,
+                vb.name,
+                vb.causality
+            );
+        }
+        if va.var_type.api() != vb.var_type.api() {
+            bail!(
+                "{what}: connects a {} output to a {} input",
+                va.var_type,
+                vb.var_type
+            );
+        }
+        for (comp, conn, v) in [
+            (&c.start_element, &c.start_connector, va),
+            (&c.end_element, &c.end_connector, vb),
+        ] {
+            let declared = structure
+                .component(comp)
+                .and_then(|k| k.connectors.iter().find(|x| &x.name == conn));
+            if let Some(t) = declared.and_then(|d| d.var_type) {
+                if t.api() != v.var_type.api() {
+                    bail!(
+                        "{what}: connector {comp}.{conn} is declared {t} but the FMU variable is {}",
+                        v.var_type
+                    );
+                }
+            }
+        }
+        let link = Link {
+            from: (from_i, a),
+            to: (to_i, b),
+        };
+        if links.iter().any(|l: &Link| l.to == link.to) {
+            bail!(
+                "{what}: input {}.{} is connected more than once",
+                c.end_element,
+                vb.name
+            );
+        }
+        links.push(link);
+    }
+    Ok(links)
+}
+
 fn all_outputs(mds: &[&ModelDescription]) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     for (i, md) in mds.iter().enumerate() {
@@ -495,6 +512,86 @@ fn group_record(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ssp::{Component, Connection};
+
+    fn md(text_vars: &str) -> ModelDescription {
+        let text = format!(
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g"><CoSimulation modelIdentifier="m"/>
+            <ModelVariables>{text_vars}</ModelVariables></fmiModelDescription>"#
+        );
+        ModelDescription::parse(Path::new("m.xml"), &text).unwrap()
+    }
+
+    fn system(conns: &[(&str, &str, &str, &str)]) -> SystemStructure {
+        let comp = |n: &str| Component {
+            name: n.into(),
+            source: format!("{n}.fmu"),
+            fmu_path: format!("{n}.fmu").into(),
+            mime_type: "application/x-fmu-sharedlibrary".into(),
+            implementation: "CoSimulation".into(),
+            connectors: vec![],
+            parameters: vec![],
+        };
+        SystemStructure {
+            name: "s".into(),
+            system_name: "s".into(),
+            components: vec![comp("a"), comp("b")],
+            connections: conns
+                .iter()
+                .map(|(a, b, c, d)| Connection {
+                    start_element: a.to_string(),
+                    start_connector: b.to_string(),
+                    end_element: c.to_string(),
+                    end_connector: d.to_string(),
+                })
+                .collect(),
+            default_experiment: Default::default(),
+            _unpacked: None,
+        }
+    }
+
+    const VARS: &str = r#"
+        <ScalarVariable name="y" valueReference="1" causality="output"><Real/></ScalarVariable>
+        <ScalarVariable name="n" valueReference="2" causality="output"><Integer/></ScalarVariable>
+        <ScalarVariable name="u" valueReference="3" causality="input"><Real start="0"/></ScalarVariable>
+        <ScalarVariable name="k" valueReference="4" causality="input"><Integer start="0"/></ScalarVariable>
+        <ScalarVariable name="p" valueReference="5" causality="parameter" variability="fixed"><Real start="0"/></ScalarVariable>"#;
+
+    fn links(conns: &[(&str, &str, &str, &str)]) -> Result<Vec<Link>> {
+        let (a, b) = (md(VARS), md(VARS));
+        resolve_links(&system(conns), &[&a, &b], Path::new("sys.ssd"))
+    }
+
+    #[test]
+    fn connections_are_checked_before_the_run() {
+        let ok = links(&[("a", "y", "b", "u"), ("b", "n", "a", "k")]).unwrap();
+        assert_eq!(ok.len(), 2);
+        let e = |c: &[(&str, &str, &str, &str)]| links(c).unwrap_err().to_string();
+        let out_out = e(&[("a", "y", "b", "y")]);
+        assert!(
+            out_out.contains("the end \"b.y\" is output (must be an input)"),
+            "{out_out}"
+        );
+        let in_start = e(&[("a", "u", "b", "u")]);
+        assert!(
+            in_start.contains("the start \"a.u\" is input (must be an output)"),
+            "{in_start}"
+        );
+        let to_param = e(&[("a", "y", "b", "p")]);
+        assert!(to_param.contains("is parameter (must be an input)"), "{to_param}");
+        let real_int = e(&[("a", "y", "b", "k")]);
+        assert!(
+            real_int.contains("connects a Real output to a Integer input"),
+            "{real_int}"
+        );
+        let unknown = e(&[("a", "yy", "b", "u")]);
+        assert!(
+            unknown.starts_with("sys.ssd: connection a.yy → b.u") && unknown.contains("no variable \"yy\""),
+            "{unknown}"
+        );
+        let twice = e(&[("a", "y", "b", "u"), ("b", "y", "b", "u")]);
+        assert!(twice.contains("connected more than once"), "{twice}");
+    }
 
     #[test]
     fn overrides_parse_as_toml_values() {

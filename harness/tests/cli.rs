@@ -82,6 +82,9 @@ fn write_scenario(dir: &Path, name: &str, system: &Path, extra: &str) -> PathBuf
 }
 
 /// Copy `src` to `dst` changing entries: `edit(name, bytes)` returns the new bytes or None to drop.
+/// Rewrites one entry of an FMU archive: new bytes, or `None` to drop the entry.
+type Edit = Box<dyn Fn(&str, Vec<u8>) -> Option<Vec<u8>>>;
+
 fn rewrite_fmu(src: &Path, dst: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>) {
     let mut zin = zip::ZipArchive::new(std::fs::File::open(src).unwrap()).unwrap();
     let mut zout = zip::ZipWriter::new(std::fs::File::create(dst).unwrap());
@@ -155,7 +158,7 @@ fn malformed_fmus_give_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
     let plant = fmus.join("ehra_plant.fmu");
     let ctrl = fmus.join("ehra_controller.fmu");
-    let cases: Vec<(&str, Box<dyn Fn(&str, Vec<u8>) -> Option<Vec<u8>>>, &str)> = vec![
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "bad_xml.fmu",
             Box::new(|n, d| {
