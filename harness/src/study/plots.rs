@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use super::claims::{CONTROLLERS, HOSMC_EHGO, SMC_EHGO};
 use super::filter::filtfilt_lowpass;
-use super::metrics::{LOWPASS_CUTOFF_HZ, col};
+use super::metrics::{LOWPASS_CUTOFF_HZ, WINDOW_START_S, col};
 use super::series::RunSeries;
 
 /// One written figure.
@@ -33,7 +33,13 @@ pub struct PlotFile {
 
 const FONT: &str = "sans-serif";
 const REFERENCE: RGBColor = RGBColor(0, 0, 0);
-const GREY: RGBColor = RGBColor(150, 150, 150);
+const LIGHT_GREY: RGBColor = RGBColor(190, 190, 190);
+
+/// A controller colour half way to white, for raw signals drawn behind smoothed ones.
+fn light(c: RGBColor) -> RGBColor {
+    let mix = |v: u8| ((u16::from(v) + 255) / 2) as u8;
+    RGBColor(mix(c.0), mix(c.1), mix(c.2))
+}
 
 fn color(controller: &str) -> RGBColor {
     match controller {
@@ -228,10 +234,17 @@ fn figures(scenario: &str, runs: &[&RunSeries]) -> Vec<Figure> {
         )
     };
     let all: Vec<Line> = runs.iter().filter_map(|r| Some(line(r, error(r)?))).collect();
+    // The enlarged view shows the metrics window only: the start transient would set its scale.
+    let in_window = |points: Vec<(f64, f64)>| {
+        points
+            .into_iter()
+            .filter(|p| p.0 >= WINDOW_START_S - 1e-9)
+            .collect()
+    };
     let ehgo: Vec<Line> = runs
         .iter()
         .filter(|r| r.controller == SMC_EHGO || r.controller == HOSMC_EHGO)
-        .filter_map(|r| Some(line(r, error(r)?)))
+        .filter_map(|r| Some(line(r, in_window(error(r)?))))
         .collect();
     let mut panels = vec![Panel {
         title: "all controllers".into(),
@@ -240,7 +253,7 @@ fn figures(scenario: &str, runs: &[&RunSeries]) -> Vec<Figure> {
     }];
     if !ehgo.is_empty() {
         panels.push(Panel {
-            title: "EHGO-based controllers (enlarged)".into(),
+            title: format!("EHGO-based controllers, enlarged, metrics window t ≥ {WINDOW_START_S} s"),
             y_desc: "e = x1d − θ [mrad]".into(),
             lines: ehgo,
         });
@@ -313,38 +326,52 @@ fn figures(scenario: &str, runs: &[&RunSeries]) -> Vec<Figure> {
         .iter()
         .filter(|r| r.controller == SMC_EHGO || r.controller == HOSMC_EHGO)
         .filter_map(|r| {
-            let truth = series(r, col::ZETA4, 1.0)?;
-            let raw = r.column(col::ZETA4_HAT)?;
+            // Both signals chatter with u (ζ4 depends on the input), so the raw samples are drawn light
+            // behind and the zero-phase low-pass of both, which the observer metric compares, on top.
+            let truth = r.column(col::ZETA4)?;
+            let estimate = r.column(col::ZETA4_HAT)?;
             let n = r.time.len();
             let fs = if n >= 2 {
                 (n - 1) as f64 / (r.time[n - 1] - r.time[0])
             } else {
                 0.0
             };
-            let mut lines = vec![Line {
-                label: "estimate ζ4 (EHGO output)".into(),
-                color: GREY,
-                width: 1,
-                dashed: false,
-                points: r.time.iter().copied().zip(raw.iter().copied()).collect(),
-            }];
+            let pts =
+                |v: &[f64]| -> Vec<(f64, f64)> { r.time.iter().copied().zip(v.iter().copied()).collect() };
+            let mut lines = vec![
+                Line {
+                    label: "true ζ4 (plant)".into(),
+                    color: LIGHT_GREY,
+                    width: 1,
+                    dashed: false,
+                    points: pts(truth),
+                },
+                Line {
+                    label: "estimate (EHGO)".into(),
+                    color: light(color(&r.controller)),
+                    width: 1,
+                    dashed: false,
+                    points: pts(estimate),
+                },
+            ];
             if fs.is_finite() && fs > 2.0 * LOWPASS_CUTOFF_HZ {
-                let smooth = filtfilt_lowpass(raw, LOWPASS_CUTOFF_HZ, fs);
+                let smooth_truth = filtfilt_lowpass(truth, LOWPASS_CUTOFF_HZ, fs);
+                let smooth_estimate = filtfilt_lowpass(estimate, LOWPASS_CUTOFF_HZ, fs);
                 lines.push(Line {
-                    label: format!("estimate, zero-phase {LOWPASS_CUTOFF_HZ} Hz low-pass"),
+                    label: format!("true, {LOWPASS_CUTOFF_HZ} Hz zero-phase low-pass"),
+                    color: REFERENCE,
+                    width: 2,
+                    dashed: false,
+                    points: pts(&smooth_truth),
+                });
+                lines.push(Line {
+                    label: format!("estimate, {LOWPASS_CUTOFF_HZ} Hz zero-phase low-pass"),
                     color: color(&r.controller),
                     width: 2,
                     dashed: false,
-                    points: r.time.iter().copied().zip(smooth).collect(),
+                    points: pts(&smooth_estimate),
                 });
             }
-            lines.push(Line {
-                label: "true ζ4 (plant)".into(),
-                color: REFERENCE,
-                width: 2,
-                dashed: true,
-                points: truth,
-            });
             Some(Panel {
                 title: display_name(&r.controller).into(),
                 y_desc: "ζ4 [rad/s³]".into(),
@@ -409,7 +436,8 @@ fn x_range(lines: &[Line]) -> (f64, f64) {
 /// Tick labels short enough for the axis: plain below 10⁴, else scientific.
 fn tick(v: &f64) -> String {
     let a = v.abs();
-    if a == 0.0 {
+    // Plotters' tick values carry rounding (a zero tick can arrive as −2.2e−16).
+    if a < 1e-12 {
         "0".into()
     } else if !(1e-2..1e4).contains(&a) {
         format!("{v:.1e}")
@@ -528,6 +556,7 @@ mod tests {
         let segs: Vec<_> = finite_segments(&pts).collect();
         assert_eq!(segs, vec![&pts[..1], &pts[2..]]);
         assert_eq!(tick(&25000.0), "2.5e4");
+        assert_eq!(tick(&-2.2e-16), "0");
         assert_eq!(tick(&314.16), "314.16");
         assert_eq!(tick(&300.0), "300");
         assert_eq!(tick(&-2.5), "−2.5");
