@@ -207,19 +207,43 @@ pub fn execute(plan: &Plan, out: &Path, logging: bool) -> Result<RunReport> {
     }
 }
 
-/// The co-simulation loop without recording to disk: returns the number of steps. For benchmarks.
-pub fn execute_in_memory(plan: &Plan) -> Result<u64> {
-    let mut insts = initialise(plan, false)?;
-    let mut b = buffers(plan);
-    for k in 0..=plan.n_steps {
-        let t = plan.start_time + k as f64 * plan.step;
-        communicate(plan, &mut insts, &mut b, t)?;
-        if k == plan.n_steps {
-            break;
-        }
-        for inst in insts.iter_mut() {
-            inst.do_step(t, plan.step)?;
-        }
+/// The master's loop state, for callers that drive the steps themselves (benchmarks, tools).
+pub struct Stepper<'p> {
+    plan: &'p Plan,
+    instances: Vec<Instance>,
+    buffers: Buffers,
+}
+
+impl<'p> Stepper<'p> {
+    /// Instantiate and initialise the plan's instances.
+    pub fn new(plan: &'p Plan) -> Result<Self> {
+        Ok(Self {
+            plan,
+            instances: initialise(plan, false)?,
+            buffers: buffers(plan),
+        })
     }
-    Ok(plan.n_steps)
+
+    /// Communication point k: set inputs, exchange in dependency order, read the recorded values
+    /// (see [`Self::row`]), and unless k is the last point step every instance to t_{k+1}.
+    #[inline]
+    pub fn step(&mut self, k: u64) -> Result<()> {
+        let t = self.plan.start_time + k as f64 * self.plan.step;
+        communicate(self.plan, &mut self.instances, &mut self.buffers, t)?;
+        if k < self.plan.n_steps {
+            for inst in self.instances.iter_mut() {
+                inst.do_step(t, self.plan.step)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The recorded values of the last communication point, in `plan.columns` order.
+    pub fn row(&self) -> &[f64] {
+        &self.buffers.row
+    }
+
+    pub fn instances(&self) -> &[Instance] {
+        &self.instances
+    }
 }

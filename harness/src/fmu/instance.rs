@@ -176,6 +176,12 @@ impl Instance {
         self.fmu.model_description()
     }
 
+    /// The raw component and library, for measuring the master against direct C calls.
+    /// Using them is `unsafe` business of the caller.
+    pub fn raw(&self) -> (&Fmi2Library, fmi2Component) {
+        (&self.fmu.lib, self.component)
+    }
+
     pub fn time(&self) -> f64 {
         self.time
     }
