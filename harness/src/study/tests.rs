@@ -239,3 +239,39 @@ fn limits_come_from_the_parameters_unless_set() {
         }
     );
 }
+
+#[test]
+fn a_diverged_run_is_null_in_json_and_named_in_the_report() {
+    let mut runs = vec![synthetic_run("S1", "smc_ehgo"), synthetic_run("S1", "pid")];
+    let theta = runs[0].columns.get_mut(col::THETA).unwrap();
+    for v in &mut theta[1500..] {
+        *v = f64::NAN;
+    }
+    runs[0].complete = false;
+    let meta = meta();
+    let analysis = analyse(&runs, &meta).unwrap();
+    let data = report::StudyData {
+        table: &analysis.table,
+        claims: &analysis.claims,
+        orders: &analysis.orders,
+        plots: &[],
+        meta: &meta,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("metrics.json");
+    report::write_json(&path, &data).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let m = &json["runs"]["S1"]["smc_ehgo"];
+    assert!(m["rms_error"].is_null(), "{m}");
+    assert_eq!(m["sanity"]["diverged"], true);
+    assert_eq!(m["complete"], false);
+    let report = report::render_markdown(&data);
+    assert!(
+        report.contains("diverged: non-finite `plant.theta` (NaN) at t = 15 s"),
+        "{report}"
+    );
+    assert!(
+        report.contains("**Check (order-bounded): does not hold**"),
+        "{report}"
+    );
+}
