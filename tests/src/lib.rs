@@ -9,6 +9,7 @@ use std::sync::Mutex;
 use fmi2_sys::*;
 
 pub mod raw;
+pub mod standard;
 
 /// One message the FMU sent to the logger.
 #[derive(Debug, Clone, PartialEq)]

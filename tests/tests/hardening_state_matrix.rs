@@ -13,26 +13,7 @@ use std::sync::Arc;
 use fmi2_sys::*;
 use harness::fmu::Fmu;
 use integration_tests::raw::{Raw, load};
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum State {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Error,
-}
-use State::*;
-
-const ALL: [State; 6] = [
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Error,
-];
+use integration_tests::standard::{ALL, State, State::*, allowed};
 
 /// How a call may answer when it is legal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,172 +28,129 @@ enum Legal {
 
 struct Case {
     name: &'static str,
-    allowed: &'static [State],
     legal: Legal,
 }
-
-const ANY: &[State] = &[
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Error,
-];
-const GETTERS: &[State] = &[InitializationMode, StepComplete, StepFailed, Terminated, Error];
-const SETTERS: &[State] = &[Instantiated, InitializationMode, StepComplete];
-const STATUS: &[State] = &[StepComplete, StepFailed, Terminated];
 
 const CASES: &[Case] = &[
     Case {
         name: "fmi2SetDebugLogging",
-        allowed: ANY,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2SetupExperiment",
-        allowed: &[Instantiated],
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2EnterInitializationMode",
-        allowed: &[Instantiated],
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2ExitInitializationMode",
-        allowed: &[InitializationMode],
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2Terminate",
-        allowed: &[StepComplete, StepFailed],
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2Reset",
-        allowed: ANY,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2GetReal",
-        allowed: GETTERS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2GetInteger",
-        allowed: GETTERS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2GetBoolean",
-        allowed: GETTERS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2GetString",
-        allowed: GETTERS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2SetReal",
-        allowed: SETTERS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2SetInteger",
-        allowed: SETTERS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2SetBoolean",
-        allowed: SETTERS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2SetString",
-        allowed: SETTERS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2GetFMUstate",
-        allowed: ANY,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2SetFMUstate",
-        allowed: ANY,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2FreeFMUstate",
-        allowed: ANY,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2SerializedFMUstateSize",
-        allowed: ANY,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2SerializeFMUstate",
-        allowed: ANY,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2DeSerializeFMUstate",
-        allowed: ANY,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2GetDirectionalDerivative",
-        allowed: GETTERS,
         legal: Legal::Unsupported,
     },
     Case {
         name: "fmi2SetRealInputDerivatives",
-        allowed: SETTERS,
         legal: Legal::Unsupported,
     },
     Case {
         name: "fmi2GetRealOutputDerivatives",
-        allowed: &[StepComplete, StepFailed, Terminated, Error],
         legal: Legal::Unsupported,
     },
     Case {
         name: "fmi2DoStep",
-        allowed: &[StepComplete],
         legal: Legal::Ok,
     },
     // Only legal while an asynchronous step is in progress, which these FMUs never have.
     Case {
         name: "fmi2CancelStep",
-        allowed: &[],
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2GetStatus",
-        allowed: STATUS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2GetRealStatus",
-        allowed: STATUS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2GetIntegerStatus",
-        allowed: STATUS,
         legal: Legal::Discard,
     },
     Case {
         name: "fmi2GetBooleanStatus",
-        allowed: STATUS,
         legal: Legal::Ok,
     },
     Case {
         name: "fmi2GetStringStatus",
-        allowed: STATUS,
         legal: Legal::Discard,
     },
 ];
@@ -393,7 +331,7 @@ fn check_matrix(subject: &Subject) -> usize {
                 l.message
                     .contains(&format!("{}: illegal call sequence", case.name))
             });
-            let verdict = if case.allowed.contains(&state) {
+            let verdict = if allowed(case.name).contains(&state) {
                 match case.legal {
                     Legal::Ok => (status == fmi2OK || status == fmi2Warning) && !illegal_logged,
                     Legal::Unsupported => {
