@@ -78,7 +78,8 @@ fn null_arrays_bad_references_and_wrong_types_are_named() {
         let fmu = load(name);
         let out_vr =
             fmu.model_description().variables[fmu.model_description().outputs[0].variable].value_reference;
-        let cases: Vec<(&str, Box<dyn Fn(&Raw) -> fmi2Status>, &str)> = vec![
+        type Call = Box<dyn Fn(&Raw) -> fmi2Status>;
+        let cases: Vec<(&str, Call, &str)> = vec![
             (
                 "NULL vr",
                 Box::new(|r: &Raw| {
