@@ -12,9 +12,9 @@ use anyhow::{Context, Result, bail};
 
 use crate::fmu::{Causality, Value};
 use crate::plan::{Override, Plan, build_plan};
-use crate::run::{RunReport, execute};
+use crate::run::{RunReport, execute_with};
 use crate::scenario::ScenarioFile;
-use crate::study::{StudyMeta, read_csv, write_study};
+use crate::study::{RunSeries, StudyMeta, read_csv, write_study};
 use crate::system::LoadedSystem;
 
 /// Controller ids of the study and their value of the controller FMU's `controller` parameter.
@@ -89,6 +89,7 @@ pub fn paper(
             systems.push((p.clone(), LoadedSystem::load(&p)?));
         }
     }
+    let load_secs = t0.elapsed().as_secs_f64();
     let system_of = |sc: &ScenarioFile| {
         &systems
             .iter()
@@ -137,7 +138,7 @@ pub fn paper(
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = work.get(i) else { break };
-                    let r = execute(&job.plan, &job.csv, logging).map_err(|e| format!("{e:#}"));
+                    let r = execute_with(&job.plan, &job.csv, logging, true).map_err(|e| format!("{e:#}"));
                     bar.set_message(format!("{}/{}", scenarios[job.scenario].id(), job.controller));
                     bar.inc(1);
                     reports.lock().expect("no panics while holding the lock")[i] = Some(r);
@@ -149,6 +150,7 @@ pub fn paper(
     let run_secs = t_runs.elapsed().as_secs_f64();
     let reports = reports.into_inner().expect("threads joined");
 
+    let t_read = Instant::now();
     let mut runs = Vec::new();
     let mut failures = Vec::new();
     for (job, r) in work.iter().zip(reports) {
@@ -163,8 +165,15 @@ pub fn paper(
                         rep.csv.display()
                     ));
                 }
-                let mut series = read_csv(&rep.csv, &id, job.controller)?;
-                series.complete &= rep.complete;
+                let series = match rep.samples {
+                    Some(samples) => {
+                        let mut series = RunSeries::new(&id, job.controller, samples.time);
+                        series.columns = job.plan.columns.iter().cloned().zip(samples.columns).collect();
+                        series.complete = rep.complete;
+                        series
+                    }
+                    None => read_csv(&rep.csv, &id, job.controller)?,
+                };
                 runs.push(series);
             }
         }
@@ -173,12 +182,15 @@ pub fn paper(
         eprintln!("run failed: {f}");
     }
     println!(
-        "{} runs ({} scenarios × {} controllers) in {:.2} s on {} threads",
+        "{} runs ({} scenarios × {} controllers) in {:.2} s on {} threads \
+         (loading the system and FMUs {:.2} s, collecting the series {:.2} s)",
         work.len(),
         scenarios.len(),
         CONTROLLERS.len(),
         run_secs,
-        n_jobs
+        n_jobs,
+        load_secs,
+        t_read.elapsed().as_secs_f64()
     );
 
     let meta = study_meta(

@@ -1,5 +1,5 @@
 //! One CSV per run in the layout `fmpy simulate` writes: a header of quoted names, `"time"` first,
-//! then `<instance>.<variable>` columns; values in Rust's shortest round-trip float format.
+//! then `<instance>.<variable>` columns; values in the shortest round-trip float format (ryu: `0.1`, `1e-7`, `NaN`, `inf`).
 //!
 //! Rows are flushed every [`FLUSH_EVERY`] rows, so that a failing run leaves what it computed.
 //! A run that does not finish is **marked incomplete by its file name**: `out.csv` is renamed to
@@ -61,12 +61,13 @@ impl CsvRecorder {
     }
 
     pub fn write_row(&mut self, time: f64, values: &[f64]) -> Result<()> {
-        use std::fmt::Write as _;
         debug_assert_eq!(values.len(), self.columns);
         self.line.clear();
-        let _ = write!(self.line, "{time:?}");
-        for v in values {
-            let _ = write!(self.line, ",{v:?}");
+        let mut f = ryu::Buffer::new();
+        self.line.push_str(f.format(time));
+        for &v in values {
+            self.line.push(',');
+            self.line.push_str(f.format(v));
         }
         self.line.push('\n');
         self.out.write_all(self.line.as_bytes())?;

@@ -23,6 +23,16 @@ pub struct RunReport {
     pub steps_done: u64,
     /// Why the run stopped early.
     pub error: Option<String>,
+    /// The recorded samples, when asked for (exactly what the CSV holds: its float format
+    /// round-trips).
+    pub samples: Option<Samples>,
+}
+
+/// Recorded samples of one run: `columns[j][k]` is column `plan.columns[j]` at `time[k]`.
+#[derive(Debug, Clone, Default)]
+pub struct Samples {
+    pub time: Vec<f64>,
+    pub columns: Vec<Vec<f64>>,
 }
 
 /// Scratch buffers reused at every step, so the loop does not allocate.
@@ -165,6 +175,16 @@ fn buffers(plan: &Plan) -> Buffers {
 /// Run `plan`, writing the CSV to `out`. An error during the run leaves `*.incomplete.csv` and is
 /// returned in the report (an error before the first row is returned as `Err`).
 pub fn execute(plan: &Plan, out: &Path, logging: bool) -> Result<RunReport> {
+    execute_with(plan, out, logging, false)
+}
+
+/// [`execute`], also returning the samples in memory when `keep_samples` (saves reading the CSV
+/// back).
+pub fn execute_with(plan: &Plan, out: &Path, logging: bool, keep_samples: bool) -> Result<RunReport> {
+    let mut samples = keep_samples.then(|| Samples {
+        time: Vec::with_capacity(plan.n_steps as usize + 1),
+        columns: vec![Vec::with_capacity(plan.n_steps as usize + 1); plan.columns.len()],
+    });
     let mut insts = initialise(plan, logging)?;
     let mut rec = CsvRecorder::create(out, &plan.columns)?;
     let mut b = buffers(plan);
@@ -174,6 +194,12 @@ pub fn execute(plan: &Plan, out: &Path, logging: bool) -> Result<RunReport> {
             let t = plan.start_time + k as f64 * plan.step;
             communicate(plan, &mut insts, &mut b, t)?;
             rec.write_row(t, &b.row)?;
+            if let Some(s) = samples.as_mut() {
+                s.time.push(t);
+                for (c, v) in s.columns.iter_mut().zip(&b.row) {
+                    c.push(*v);
+                }
+            }
             if k == plan.n_steps {
                 break;
             }
@@ -194,6 +220,7 @@ pub fn execute(plan: &Plan, out: &Path, logging: bool) -> Result<RunReport> {
             complete: true,
             steps_done,
             error: None,
+            samples,
         }),
         Err(e) => {
             let csv = rec.abandon()?;
@@ -202,6 +229,7 @@ pub fn execute(plan: &Plan, out: &Path, logging: bool) -> Result<RunReport> {
                 complete: false,
                 steps_done,
                 error: Some(format!("{e:#}")),
+                samples,
             })
         }
     }

@@ -122,6 +122,16 @@ def fmpy_closed_loop(ssp_path, scenario_path, controller, columns):
     for s in slaves.values():
         s.fmu.exitInitializationMode()
     plant, ctrl = slaves["plant"], slaves["controller"]
+    # Recorded columns, read with one fmi2GetReal per instance (as any efficient master would).
+    real_cols = {name: [] for name in slaves}
+    other_cols = []
+    for j, c in enumerate(columns):
+        inst, var = c.split(".", 1)
+        if slaves[inst].var[var].type == "Real":
+            real_cols[inst].append((j, slaves[inst].var[var].valueReference))
+        else:
+            other_cols.append((j, inst, var))
+    row = np.zeros(len(columns) + 1)
     rows = []
     for k in range(n + 1):
         t = k * h
@@ -129,7 +139,15 @@ def fmpy_closed_loop(ssp_path, scenario_path, controller, columns):
         for name in PLANT_TO_CONTROLLER:
             ctrl.set_value(name, plant.get(name))
         plant.set_value("pump_speed_cmd", ctrl.get("pump_speed_cmd"))
-        rows.append([t] + [slaves[c.split(".", 1)[0]].get(c.split(".", 1)[1]) for c in columns])
+        row[0] = t
+        for inst, cols in real_cols.items():
+            if cols:
+                values = slaves[inst].fmu.getReal([vr for _, vr in cols])
+                for (j, _), v in zip(cols, values):
+                    row[j + 1] = v
+        for j, inst, var in other_cols:
+            row[j + 1] = slaves[inst].get(var)
+        rows.append(row.copy())
         if k < n:
             plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
