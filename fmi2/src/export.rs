@@ -17,10 +17,16 @@ macro_rules! export_fmu {
             use $crate::fmi2_sys::*;
             type M = $model;
 
-            /// The GUID: a hash of the variable table, computed once.
+            /// The GUID: a hash of the variable table, computed once (kept off the heap, see
+            /// `GuidText`).
             pub fn fmu_guid() -> &'static str {
-                static GUID: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-                GUID.get_or_init(|| $crate::model_description::guid(<M as $crate::Model>::info()))
+                static GUID: std::sync::OnceLock<$crate::GuidText> = std::sync::OnceLock::new();
+                GUID.get_or_init(|| {
+                    $crate::GuidText::new(&$crate::model_description::guid(
+                        <M as $crate::Model>::info(),
+                    ))
+                })
+                .as_str()
             }
 
             #[unsafe(no_mangle)]
