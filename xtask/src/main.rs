@@ -17,7 +17,11 @@ mod test_suite;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "cargo xtask", about = "EHRA FMU toolkit automation")]
+#[command(
+    name = "cargo xtask",
+    bin_name = "cargo xtask",
+    about = "EHRA FMU toolkit automation"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -31,6 +35,7 @@ enum Command {
     Test,
     /// Package, then reproduce the paper's study (`harness paper`); extra arguments go to the harness.
     Paper {
+        /// Arguments for `harness paper` (e.g. `--only S1 --jobs 2`).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         harness_args: Vec<String>,
     },
@@ -45,7 +50,9 @@ fn main() -> anyhow::Result<()> {
         }
         Command::Test => test_suite::run_all()?,
         Command::Paper { harness_args } => {
-            package::package(&package::fmu_dir())?;
+            // The scenario files name `target/fmu/ehra_closed_loop.ssp`: package there, whatever
+            // `CARGO_TARGET_DIR` says about the build.
+            package::package(&paths::repo_root().join("target").join("fmu"))?;
             let mut args = vec!["run", "--release", "-p", "harness", "--", "paper"];
             args.extend(harness_args.iter().map(String::as_str));
             run::cargo(&args)?;

@@ -37,13 +37,18 @@ pub fn package(out_dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     Ok(written)
 }
 
-/// Hook for the SSP of the paper's closed loop, `<out_dir>/ehra_closed_loop.ssp`, written after
-/// both FMUs. The harness provides the writer; wiring it is one call, e.g.
-/// `harness::ssp::write_closed_loop_ssp(&out_dir.join("ehra_plant.fmu"),
-/// &out_dir.join("ehra_controller.fmu"), &ssp)?` (with `harness` as a dependency of xtask).
-/// Returning the path makes the reproducibility check compare the `.ssp` too.
-fn closed_loop_ssp(_out_dir: &Path) -> anyhow::Result<Option<PathBuf>> {
-    Ok(None)
+/// The SSP 1.0 file of the paper's closed loop, `<out_dir>/ehra_closed_loop.ssp` (the two FMUs
+/// and their connections), written by the harness after both FMUs. The scenarios refer to it.
+fn closed_loop_ssp(out_dir: &Path) -> anyhow::Result<Option<PathBuf>> {
+    let ssp = out_dir.join("ehra_closed_loop.ssp");
+    harness::ssp::write_closed_loop_ssp(
+        &out_dir.join("ehra_plant.fmu"),
+        &out_dir.join("ehra_controller.fmu"),
+        &ssp,
+    )
+    .with_context(|| format!("writing {}", ssp.display()))?;
+    println!("packaged {}", ssp.display());
+    Ok(Some(ssp))
 }
 
 /// The built shared library of an FMU.
