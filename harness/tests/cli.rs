@@ -332,3 +332,47 @@ fn info_lists_variables_and_dependencies() {
         "{out}"
     );
 }
+
+#[test]
+fn the_closed_loop_ssp_is_byte_reproducible_and_reads_back() {
+    let fmus = fmu_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let (p, c) = (fmus.join("ehra_plant.fmu"), fmus.join("ehra_controller.fmu"));
+    for out in ["a.ssp", "b.ssp"] {
+        let o = harness(
+            &[
+                "write-ssp",
+                "--plant",
+                p.to_str().unwrap(),
+                "--controller",
+                c.to_str().unwrap(),
+                "-o",
+                out,
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let a = std::fs::read(dir.path().join("a.ssp")).unwrap();
+    assert_eq!(
+        a,
+        std::fs::read(dir.path().join("b.ssp")).unwrap(),
+        "fixed timestamps and order"
+    );
+    let sys = harness::ssp::read_system(&dir.path().join("a.ssp")).unwrap();
+    let names: Vec<&str> = sys.components.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["plant", "controller"]);
+    assert_eq!(sys.connections.len(), 4);
+    assert_eq!(sys.default_experiment.step_size, Some(0.01));
+    assert!(sys.components.iter().all(|c| c.fmu_path.is_file()));
+    let ctrl = sys.component("controller").unwrap();
+    assert!(
+        ctrl.parameters
+            .contains(&("controller".to_string(), harness::fmu::Value::Integer(4)))
+    );
+    // The same FMUs inside the archive.
+    assert_eq!(
+        std::fs::read(&sys.components[0].fmu_path).unwrap(),
+        std::fs::read(&p).unwrap()
+    );
+}
