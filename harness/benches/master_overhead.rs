@@ -24,7 +24,8 @@ use harness::system::LoadedSystem;
 const STEPS: u64 = 2000;
 
 fn plan() -> (LoadedSystem, tempfile::TempDir, Plan) {
-    let dir = std::env::var_os("EHRA_FMU_DIR")
+    let dir = std::env::var_os("HARNESS_FMU_DIR")
+        .or_else(|| std::env::var_os("EHRA_FMU_DIR"))
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
     let ssp = dir.join("ehra_closed_loop.ssp");

@@ -2,7 +2,7 @@
 //! wrong GUID, built here from the packaged FMU with the zip crate), bad scenario files, and a run
 //! that fails mid-way. Each failure must give a clear message and a non-zero exit code.
 //!
-//! The FMUs are looked for in `$EHRA_FMU_DIR`, else `<repo>/target/fmu/` (the test command
+//! The FMUs are looked for in `$HARNESS_FMU_DIR` or `$EHRA_FMU_DIR`, else `<repo>/target/fmu/` (the test command
 //! packages first). If they are absent the tests fail with a message saying so.
 
 use std::io::{Read, Write};
@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn fmu_dir() -> PathBuf {
-    let dir = std::env::var_os("EHRA_FMU_DIR")
+    let dir = std::env::var_os("HARNESS_FMU_DIR")
+        .or_else(|| std::env::var_os("EHRA_FMU_DIR"))
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
     for f in ["ehra_plant.fmu", "ehra_controller.fmu"] {
