@@ -40,11 +40,8 @@ fn run(dir: PathBuf) -> Result<(), String> {
         check("controller step", controller.step(h), fmi2OK)?;
         if k == 50 {
             // SAFETY: live instance and a state slot.
-            check(
-                "get state",
-                unsafe { (plant.lib().get_fmu_state)(plant.c, &mut state) },
-                fmi2OK,
-            )?;
+            let status = unsafe { (plant.lib().get_fmu_state)(plant.c, &mut state) };
+            check("get state", status, fmi2OK)?;
         }
     }
     let theta_end = plant.get_real("theta").1;
