@@ -38,6 +38,15 @@ fn stderr(o: &Output) -> String {
 
 /// A closed-loop .ssd in `dir` using the given plant FMU and the packaged controller.
 fn write_ssd(dir: &Path, plant: &Path, controller: &Path) -> PathBuf {
+    write_ssd_with(dir, plant, controller, &[])
+}
+
+fn write_ssd_with(
+    dir: &Path,
+    plant: &Path,
+    controller: &Path,
+    extra: &[(&str, &str, &str, &str)],
+) -> PathBuf {
     let conns: String = [
         ("plant", "theta_meas", "controller", "theta_meas"),
         ("plant", "p1_meas", "controller", "p1_meas"),
@@ -45,6 +54,7 @@ fn write_ssd(dir: &Path, plant: &Path, controller: &Path) -> PathBuf {
         ("controller", "pump_speed_cmd", "plant", "pump_speed_cmd"),
     ]
     .iter()
+    .chain(extra)
     .map(|(a, b, c, d)| {
         format!(
             r#"<ssd:Connection startElement="{a}" startConnector="{b}" endElement="{c}" endConnector="{d}"/>"#
@@ -376,4 +386,89 @@ fn the_closed_loop_ssp_is_byte_reproducible_and_reads_back() {
         std::fs::read(&sys.components[0].fmu_path).unwrap(),
         std::fs::read(&p).unwrap()
     );
+}
+
+#[test]
+fn the_stepping_order_of_the_packaged_fmus_is_the_spec_protocol() {
+    use harness::algorithm::Direction::{Get, Set};
+    let fmus = fmu_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = write_ssd(
+        dir.path(),
+        &fmus.join("ehra_plant.fmu"),
+        &fmus.join("ehra_controller.fmu"),
+    );
+    let sc = write_scenario(dir.path(), "s.toml", &ssd, "");
+    let sc = harness::scenario::ScenarioFile::load(&sc).unwrap();
+    let system = harness::system::LoadedSystem::load(&ssd).unwrap();
+    let plan = harness::plan::build_plan(&system, &sc, &[]).unwrap();
+    let order: Vec<_> = plan
+        .exchanges
+        .iter()
+        .map(|e| {
+            (
+                e.direction,
+                plan.instances[e.instance].name.as_str(),
+                e.names.join(" "),
+            )
+        })
+        .collect();
+    assert_eq!(
+        order,
+        [
+            (Get, "plant", "theta_meas p1_meas p2_meas".to_string()),
+            (Set, "controller", "theta_meas p1_meas p2_meas".to_string()),
+            (Get, "controller", "pump_speed_cmd".to_string()),
+            (Set, "plant", "pump_speed_cmd".to_string()),
+        ]
+    );
+}
+
+#[test]
+fn an_algebraic_loop_through_the_real_fmus_is_reported_with_its_variables() {
+    let fmus = fmu_dir();
+    let dir = tempfile::tempdir().unwrap();
+    // zeta4 depends on the plant's pump input, the pump command on the external reference.
+    let ssd = write_ssd_with(
+        dir.path(),
+        &fmus.join("ehra_plant.fmu"),
+        &fmus.join("ehra_controller.fmu"),
+        &[("plant", "zeta4", "controller", "theta_ref_ext")],
+    );
+    let sc = write_scenario(dir.path(), "s.toml", &ssd, "");
+    let o = harness(&["run", sc.to_str().unwrap(), "-o", "x.csv"], dir.path());
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("algebraic loop:"), "{err}");
+    for v in [
+        "plant.zeta4",
+        "controller.theta_ref_ext",
+        "controller.pump_speed_cmd",
+        "plant.pump_speed_cmd",
+    ] {
+        assert!(err.contains(v), "{v} missing from: {err}");
+    }
+    assert!(!dir.path().join("x.csv").exists());
+}
+
+#[test]
+fn an_initialisation_error_names_the_call_and_frees_cleanly() {
+    let fmus = fmu_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = write_ssd(
+        dir.path(),
+        &fmus.join("ehra_plant.fmu"),
+        &fmus.join("ehra_controller.fmu"),
+    );
+    let sc = write_scenario(dir.path(), "s.toml", &ssd, "");
+    let o = harness(&["run", sc.to_str().unwrap(), "--set", "plant.J=-1"], dir.path());
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("fmi2ExitInitializationMode on instance \"plant\" at t = 0 s returned fmi2Error"),
+        "{err}"
+    );
+    assert!(err.contains("J = -1"), "the FMU's message is quoted: {err}");
+    // The other instance, still in initialization mode, is freed without an illegal fmi2Terminate.
+    assert!(!err.contains("illegal call sequence"), "{err}");
 }

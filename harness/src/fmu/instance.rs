@@ -440,7 +440,8 @@ impl Drop for Instance {
             );
             return;
         }
-        if matches!(self.state, State::Initializing | State::Stepping) {
+        // fmi2Terminate is allowed after initialisation only (not in initialization mode).
+        if self.state == State::Stepping {
             // SAFETY: live instance in a state where fmi2Terminate is allowed.
             let s = unsafe { (self.fmu.lib.terminate)(self.component) };
             if s > fmi2Warning {
