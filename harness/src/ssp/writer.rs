@@ -321,7 +321,13 @@ fn write_zip(out: &Path, entries: &[(String, Vec<u8>)]) -> Result<()> {
         .last_modified_time(zip::DateTime::default())
         .unix_permissions(0o644);
     for (name, data) in entries {
-        z.start_file(name.as_str(), opts)?;
+        // An .fmu is already a deflated zip: store it as is, so readers inflate it only once.
+        let o = if name.ends_with(".fmu") {
+            opts.compression_method(zip::CompressionMethod::Stored)
+        } else {
+            opts
+        };
+        z.start_file(name.as_str(), o)?;
         z.write_all(data)?;
     }
     z.finish()?;
