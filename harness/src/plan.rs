@@ -220,6 +220,9 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
     let links = resolve_links(&system.structure, &mds, &system.path)?;
     let inst_mds: Vec<(&str, &ModelDescription)> = names.iter().copied().zip(mds.iter().copied()).collect();
     let (exchanges, n_slots) = exchange_order(&inst_mds, &links)?;
+    for (k, e) in exchanges.iter().enumerate() {
+        log::debug!(target: "harness", "exchange {k}: {:?} {}.[{}]", e.direction, names[e.instance], e.names.join(", "));
+    }
 
     // Scheduled inputs.
     let mut inputs = Vec::new();
