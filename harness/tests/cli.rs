@@ -265,6 +265,21 @@ fn bad_scenarios_give_file_line_and_key() {
             "[parameters.controller]\ncontroller = \"LQR\"",
             "no enumeration item \"LQR\"",
         ),
+        (
+            "unknown_instance.toml",
+            "[parameters.plnt]\nJ = 1.0",
+            "the system has no instance \"plnt\" (instances: plant, controller)",
+        ),
+        (
+            "string_record.toml",
+            "record = \"everything\"",
+            "\"everything\" is not \"outputs\"",
+        ),
+        (
+            "bad_schedule.toml",
+            "[[inputs]]\nvariable = \"plant.theta\"\npoints = [[0.0, 1.0]]",
+            "a schedule drives a Real input",
+        ),
     ];
     for (name, extra, expected) in cases {
         let sc = write_scenario(dir.path(), name, &ssd, extra);
@@ -280,6 +295,18 @@ fn bad_scenarios_give_file_line_and_key() {
     let o = harness(&["run", "wrong_step.toml"], dir.path());
     assert!(
         !o.status.success() && stderr(&o).contains("wrong_step.toml:4:"),
+        "{}",
+        stderr(&o)
+    );
+
+    let ragged = write_scenario(dir.path(), "ragged.toml", &ssd, "");
+    let text = std::fs::read_to_string(&ragged)
+        .unwrap()
+        .replace("step = 0.01", "step = 0.3");
+    std::fs::write(&ragged, text).unwrap();
+    let o = harness(&["run", "ragged.toml"], dir.path());
+    assert!(
+        !o.status.success() && stderr(&o).contains("is not a whole number of steps of 0.3"),
         "{}",
         stderr(&o)
     );

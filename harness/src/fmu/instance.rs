@@ -452,3 +452,59 @@ impl Drop for Instance {
         unsafe { (self.fmu.lib.free_instance)(self.component) };
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmu::model_description::tests_support::SAMPLE;
+
+    #[test]
+    fn settable_checks_name_causality_and_type() {
+        let md = ModelDescription::parse(Path::new("md.xml"), SAMPLE).unwrap();
+        assert_eq!(
+            settable(&md, "g", "k", &Value::Real(1.0)).unwrap(),
+            (3, VarType::Real)
+        );
+        assert_eq!(
+            settable(&md, "g", "k", &Value::Integer(1)).unwrap(),
+            (3, VarType::Real),
+            "an integer for a Real"
+        );
+        assert_eq!(
+            settable(&md, "g", "u", &Value::Real(1.0)).unwrap().0,
+            0,
+            "inputs can be set"
+        );
+        assert_eq!(
+            settable(&md, "g", "law", &Value::Integer(2)).unwrap().1,
+            VarType::Enumeration
+        );
+        let e = |n: &str, v: Value| settable(&md, "g", n, &v).unwrap_err().to_string();
+        assert!(e("y", Value::Real(1.0)).contains("only parameters and inputs can be set"));
+        assert!(
+            e("k", Value::Boolean(true)).contains("is of type Real, but a Boolean value (true) was given")
+        );
+        assert!(e("on", Value::Integer(1)).contains("is of type Boolean, but an Integer"));
+        assert!(e("law", Value::Real(1.5)).contains("is of type Enumeration, but a Real"));
+        let unknown = e("kk", Value::Real(1.0));
+        assert!(
+            unknown.contains("has no variable \"kk\"") && unknown.contains("similar: k"),
+            "{unknown}"
+        );
+    }
+
+    #[test]
+    fn call_errors_say_who_when_and_what_the_fmu_said() {
+        let e = FmiCallError {
+            function: "fmi2DoStep",
+            instance: "plant".into(),
+            time: 1.25,
+            status: fmi2Discard,
+            last_message: Some("step rejected".into()),
+        };
+        assert_eq!(
+            e.to_string(),
+            "fmi2DoStep on instance \"plant\" at t = 1.25 s returned fmi2Discard; the FMU's last message: step rejected"
+        );
+    }
+}

@@ -303,3 +303,105 @@ fn parse_parameter_set(x: &XmlFile<'_>, set: Node<'_, '_>) -> Result<Vec<(String
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SSD: &str = r#"<?xml version="1.0"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+  xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+  xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="x">
+  <ssd:System name="sys">
+    <ssd:Elements>
+      <ssd:Component name="a" source="a.fmu">
+        <ssd:Connectors><ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector></ssd:Connectors>
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding>
+            <ssd:ParameterValues>
+              <ssv:ParameterSet version="1.0" name="p">
+                <ssv:Parameters>
+                  <ssv:Parameter name="k"><ssv:Real value="2.5"/></ssv:Parameter>
+                  <ssv:Parameter name="on"><ssv:Boolean value="true"/></ssv:Parameter>
+                  <ssv:Parameter name="law"><ssv:Enumeration value="PI"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+    </ssd:Elements>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="1" stopTime="3"/>
+</ssd:SystemStructureDescription>"#;
+
+    #[test]
+    fn inline_parameter_sets_and_defaults() {
+        let sys = parse_ssd(Path::new("x.ssd"), SSD, Path::new("/base")).unwrap();
+        let a = &sys.components[0];
+        assert_eq!(a.fmu_path, Path::new("/base/a.fmu"));
+        assert_eq!(a.mime_type, "application/x-fmu-sharedlibrary");
+        assert_eq!(a.implementation, "any");
+        assert_eq!(
+            a.parameters,
+            vec![
+                ("k".to_string(), Value::Real(2.5)),
+                ("on".to_string(), Value::Boolean(true)),
+                ("law".to_string(), Value::String("PI".into()))
+            ]
+        );
+        assert_eq!(
+            (
+                sys.default_experiment.start_time,
+                sys.default_experiment.step_size
+            ),
+            (Some(1.0), None)
+        );
+    }
+
+    #[test]
+    fn unsupported_features_are_errors_not_ignored() {
+        let nested = SSD.replace("<ssd:Elements>", "<ssd:Elements><ssd:System name=\"inner\"/>");
+        let e = parse_ssd(Path::new("x.ssd"), &nested, Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("<ssd:System> elements are not supported"), "{e}");
+        let prefixed = SSD.replace("<ssd:ParameterBinding>", "<ssd:ParameterBinding prefix=\"a.\">");
+        let e = parse_ssd(Path::new("x.ssd"), &prefixed, Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("prefix"), "{e}");
+        let me = SSD.replace(
+            "source=\"a.fmu\"",
+            "source=\"a.fmu\" implementation=\"ModelExchange\"",
+        );
+        let e = parse_ssd(Path::new("x.ssd"), &me, Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("x.ssd:7:") && e.contains("CoSimulation only"),
+            "{e}"
+        );
+        let bad_value = SSD.replace("value=\"2.5\"", "value=\"two\"");
+        let e = parse_ssd(Path::new("x.ssd"), &bad_value, Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("parameter \"k\"") && e.contains("two"), "{e}");
+    }
+
+    #[test]
+    fn an_ssp_without_ssd_is_a_clear_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.ssp");
+        let mut z = zip::ZipWriter::new(std::fs::File::create(&p).unwrap());
+        z.start_file("readme.txt", zip::write::SimpleFileOptions::default())
+            .unwrap();
+        z.finish().unwrap();
+        let e = read_system(&p).unwrap_err().to_string();
+        assert!(e.contains("no SystemStructure.ssd"), "{e}");
+        let e = read_system(&dir.path().join("missing.ssd"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("does not exist"), "{e}");
+    }
+}
