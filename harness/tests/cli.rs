@@ -499,3 +499,68 @@ fn an_initialisation_error_names_the_call_and_frees_cleanly() {
     // The other instance, still in initialization mode, is freed without an illegal fmi2Terminate.
     assert!(!err.contains("illegal call sequence"), "{err}");
 }
+
+#[test]
+fn paper_runs_every_controller_in_parallel_like_single_runs() {
+    let fmus = fmu_dir();
+    let ssp = fmus.join("ehra_closed_loop.ssp");
+    assert!(
+        ssp.is_file(),
+        "{} is missing: run `cargo xtask package`",
+        ssp.display()
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let scen = dir.path().join("scenarios");
+    std::fs::create_dir_all(&scen).unwrap();
+    let repo_scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+    for id in ["S1", "E1"] {
+        let text = std::fs::read_to_string(repo_scenarios.join(format!("{id}.toml"))).unwrap();
+        let text: String = text
+            .lines()
+            .map(|l| {
+                if l.starts_with("system =") {
+                    format!("system = \"{}\"", ssp.display())
+                } else {
+                    l.to_string()
+                }
+            })
+            .map(|l| {
+                l.replace(
+                    "file = \"gains/",
+                    &format!("file = \"{}/gains/", repo_scenarios.display()),
+                ) + "\n"
+            })
+            .collect();
+        std::fs::write(scen.join(format!("{id}.toml")), text).unwrap();
+    }
+    let o = harness(
+        &["paper", "--scenarios", "scenarios", "--out", "out", "--jobs", "2"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    for id in ["S1", "E1"] {
+        for c in ["pid", "smc", "smc_ehgo", "hosmc_ehgo"] {
+            assert!(dir.path().join(format!("out/{id}/{c}.csv")).is_file(), "{id}/{c}");
+        }
+    }
+    for f in ["out/metrics.json", "out/report.md"] {
+        assert!(std::fs::metadata(dir.path().join(f)).unwrap().len() > 0, "{f}");
+    }
+    // A run inside the parallel study equals the same run on its own, bit for bit.
+    let o = harness(
+        &[
+            "run",
+            "scenarios/E1.toml",
+            "--set",
+            "controller.controller=HOSMC_EHGO",
+            "-o",
+            "single.csv",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.path().join("single.csv")).unwrap(),
+        std::fs::read(dir.path().join("out/E1/hosmc_ehgo.csv")).unwrap()
+    );
+}
