@@ -228,7 +228,12 @@ fn study_meta(scenarios: &[ScenarioFile], work: &[Job], systems: &[&LoadedSystem
             for v in &fmu.model_description().variables {
                 if v.causality == Causality::Parameter {
                     if let Some(s) = &v.start {
-                        let unit = v.unit.as_deref().map(|u| format!(" {u}")).unwrap_or_default();
+                        let unit = v
+                            .unit
+                            .as_deref()
+                            .filter(|u| *u != "1")
+                            .map(|u| format!(" {u}"))
+                            .unwrap_or_default();
                         meta.parameters
                             .insert(format!("{}.{}", c.name, v.name), format!("{s}{unit} (default)"));
                     }
