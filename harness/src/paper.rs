@@ -121,6 +121,21 @@ pub fn paper(
     let n_jobs = jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
+    // An FMU that may be instantiated only once per process forbids parallel runs.
+    let once = systems
+        .iter()
+        .flat_map(|(_, s)| &s.fmus)
+        .find(|f| f.model_description().only_once_per_process);
+    let n_jobs = match once {
+        Some(f) if n_jobs > 1 => {
+            log::warn!(
+                "{} can be instantiated only once per process: running serially",
+                f.source().display()
+            );
+            1
+        }
+        _ => n_jobs,
+    };
     let bar = indicatif::ProgressBar::new(work.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs {msg}")

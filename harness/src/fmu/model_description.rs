@@ -126,6 +126,9 @@ pub struct ModelDescription {
     pub model_name: String,
     pub guid: String,
     pub model_identifier: String,
+    /// `CoSimulation/@canBeInstantiatedOnlyOncePerProcess`: the master must not run two
+    /// instances of it at the same time.
+    pub only_once_per_process: bool,
     pub variables: Vec<ScalarVariable>,
     pub outputs: Vec<OutputDependency>,
     pub default_experiment: Option<DefaultExperiment>,
@@ -178,6 +181,16 @@ impl ModelDescription {
             ));
         }
 
+        let only_once_per_process = match cs.attribute("canBeInstantiatedOnlyOncePerProcess") {
+            None => false,
+            Some(v) => parse_bool(v).map_err(|e| {
+                x.attr_error(
+                    cs,
+                    "canBeInstantiatedOnlyOncePerProcess",
+                    format!("attribute `canBeInstantiatedOnlyOncePerProcess`: {e}"),
+                )
+            })?,
+        };
         let enumerations = parse_enumerations(&x, root)?;
 
         let mut variables = Vec::new();
@@ -243,6 +256,7 @@ impl ModelDescription {
             model_name,
             guid,
             model_identifier,
+            only_once_per_process,
             variables,
             outputs,
             default_experiment,
@@ -435,6 +449,7 @@ mod tests {
     fn parses_variables_structure_and_experiment() {
         let md = ModelDescription::parse(Path::new("md.xml"), SAMPLE).unwrap();
         assert_eq!(md.model_identifier, "gain");
+        assert!(!md.only_once_per_process);
         assert_eq!(md.guid, "{abc}");
         assert_eq!(md.variables.len(), 6);
         let u = md.variable("u").unwrap();
