@@ -23,7 +23,11 @@ pub fn fmu_dir() -> PathBuf {
 /// Loads `target/fmu/<name>.fmu`; panics with a clear message when it has not been packaged.
 pub fn load(name: &str) -> Arc<Fmu> {
     let path = fmu_dir().join(format!("{name}.fmu"));
-    assert!(path.exists(), "{} is missing: run `cargo xtask package` first (or set EHRA_FMU_DIR)", path.display());
+    assert!(
+        path.exists(),
+        "{} is missing: run `cargo xtask package` first (or set EHRA_FMU_DIR)",
+        path.display()
+    );
     Fmu::load(&path).unwrap_or_else(|e| panic!("cannot load {}: {e:#}", path.display()))
 }
 
@@ -55,12 +59,26 @@ impl Raw {
         // SAFETY: valid NUL-terminated strings; callbacks and log book outlive the instance (both
         // are owned by the returned value, which frees the instance before dropping them).
         let c = unsafe {
-            (fmu.library().instantiate)(name.as_ptr(), fmu_type, guid.as_ptr(), resources.as_ptr(), &*callbacks, 0, 0)
+            (fmu.library().instantiate)(
+                name.as_ptr(),
+                fmu_type,
+                guid.as_ptr(),
+                resources.as_ptr(),
+                &*callbacks,
+                0,
+                0,
+            )
         };
         if c.is_null() {
             return Err(book);
         }
-        Ok(Self { fmu: fmu.clone(), book, _callbacks: callbacks, c, t: 0.0 })
+        Ok(Self {
+            fmu: fmu.clone(),
+            book,
+            _callbacks: callbacks,
+            c,
+            t: 0.0,
+        })
     }
 
     pub fn new(fmu: &Arc<Fmu>) -> Self {
@@ -103,20 +121,39 @@ impl Raw {
     }
 
     /// setup → enter → (parameters) → exit, asserting OK.
-    pub fn initialise_with(&self, reals: &[(&str, f64)], integers: &[(&str, i32)], booleans: &[(&str, bool)]) {
+    pub fn initialise_with(
+        &self,
+        reals: &[(&str, f64)],
+        integers: &[(&str, i32)],
+        booleans: &[(&str, bool)],
+    ) {
         assert_eq!(self.setup(), fmi2OK, "{:?}", self.book.lines());
         assert_eq!(self.enter_init(), fmi2OK, "{:?}", self.book.lines());
         for &(name, v) in reals {
             assert_eq!(self.set_real(name, v), fmi2OK, "{name}: {:?}", self.book.lines());
         }
         for &(name, v) in integers {
-            assert_eq!(self.set_integer(name, v), fmi2OK, "{name}: {:?}", self.book.lines());
+            assert_eq!(
+                self.set_integer(name, v),
+                fmi2OK,
+                "{name}: {:?}",
+                self.book.lines()
+            );
         }
         for &(name, v) in booleans {
-            assert_eq!(self.set_boolean(name, v), fmi2OK, "{name}: {:?}", self.book.lines());
+            assert_eq!(
+                self.set_boolean(name, v),
+                fmi2OK,
+                "{name}: {:?}",
+                self.book.lines()
+            );
         }
         let s = self.exit_init();
-        assert!(s == fmi2OK || s == fmi2Warning, "exit init: {s}: {:?}", self.book.lines());
+        assert!(
+            s == fmi2OK || s == fmi2Warning,
+            "exit init: {s}: {:?}",
+            self.book.lines()
+        );
     }
 
     pub fn initialise(&self) {
@@ -152,7 +189,9 @@ impl Raw {
         let vars: Vec<_> = md
             .variables
             .iter()
-            .filter(|v| v.causality == harness::fmu::Causality::Output && v.var_type == harness::fmu::VarType::Real)
+            .filter(|v| {
+                v.causality == harness::fmu::Causality::Output && v.var_type == harness::fmu::VarType::Real
+            })
             .collect();
         let vrs: Vec<u32> = vars.iter().map(|v| v.value_reference).collect();
         let mut values = vec![f64::NAN; vrs.len()];
