@@ -1,6 +1,9 @@
 //! The logger passed to every FMU instance. The C shim (`logger_shim.c`) formats the variadic
 //! message; [`sink`] routes the text to the `log` crate with the instance name and keeps the last
 //! message of the instance, which error reports quote.
+//!
+//! A format with a `%n` conversion is never formatted (printf would write through a pointer the
+//! FMU may not have passed): the shim passes its raw text through, after a note saying so.
 
 use std::ffi::{CStr, c_char, c_int, c_void};
 use std::sync::Mutex;
@@ -96,7 +99,8 @@ mod tests {
     fn call(env: &LoggerEnv, format: &CStr) {
         let f = LoggerEnv::callback().unwrap();
         // SAFETY: the environment is a live LoggerEnv, the strings are NUL-terminated, and the
-        // format has no conversions, so no variadic argument is read.
+        // format has no conversion that reads an argument (`%%` only, or a `%n` format, which the
+        // shim refuses to format: that refusal is what the tests check).
         unsafe {
             f(
                 env as *const LoggerEnv as *mut c_void,
@@ -136,6 +140,31 @@ mod tests {
             )
         };
         assert_eq!(env.last_message().as_deref(), Some("answer = 42"));
+    }
+
+    #[test]
+    fn a_percent_n_format_is_passed_raw_never_formatted() {
+        let env = LoggerEnv::new("inst");
+        // No argument follows: a naive vsnprintf would write through a garbage pointer.
+        for format in [c"%n", c"bad %hhn here", c"%5$ln", c"x = %d%n"] {
+            call(&env, format);
+            let got = env.last_message().unwrap();
+            let raw = format.to_str().unwrap();
+            assert!(
+                got.ends_with(raw),
+                "{got:?} should end with the raw format {raw:?}"
+            );
+            assert!(got.contains("did not format this message"), "{got}");
+        }
+        // `%%n` is a literal percent followed by `n`: formatted normally.
+        call(&env, c"100%%n");
+        assert_eq!(env.last_message().as_deref(), Some("100%n"));
+        let long = format!("{}%n", "y".repeat(3000));
+        call(&env, &std::ffi::CString::new(long.clone()).unwrap());
+        assert!(
+            env.last_message().unwrap().ends_with(&long),
+            "long raw text kept whole"
+        );
     }
 
     #[test]
