@@ -50,8 +50,10 @@ pub fn init_logging(verbose: u8) {
 /// `harness run`.
 pub fn run_one(scenario: &Path, out: Option<&Path>, overrides: &[Override], logging: bool) -> Result<()> {
     let sc = ScenarioFile::load(scenario)?;
-    let system = LoadedSystem::load(&sc.system_path())?;
+    // Everything that needs only the files is checked before any FMU binary is loaded.
+    let system = LoadedSystem::open(&sc.system_path())?;
     let plan = build_plan(&system, &sc, overrides)?;
+    system.load_libraries()?;
     let out = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from(format!("{}.csv", sc.id())));

@@ -74,7 +74,7 @@ pub fn paper(
             only.join(" ")
         );
     }
-    // Load each distinct system once.
+    // Open each distinct system once (unpack, parse; the binaries are loaded after the plans).
     let mut systems: Vec<(PathBuf, LoadedSystem)> = Vec::new();
     for sc in &scenarios {
         let p = sc.system_path();
@@ -86,7 +86,7 @@ pub fn paper(
                     p.display()
                 );
             }
-            systems.push((p.clone(), LoadedSystem::load(&p)?));
+            systems.push((p.clone(), LoadedSystem::open(&p)?));
         }
     }
     let load_secs = t0.elapsed().as_secs_f64();
@@ -116,6 +116,10 @@ pub fn paper(
                 csv,
             });
         }
+    }
+    // Every plan is checked: now load the binaries.
+    for (_, s) in &systems {
+        s.load_libraries()?;
     }
 
     let n_jobs = jobs

@@ -4,7 +4,6 @@
 
 use std::collections::HashMap;
 use std::ops::Range;
-use std::path::Path;
 use std::sync::Arc;
 
 use anyhow::{Result, anyhow, bail};
@@ -156,7 +155,7 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
             let s = resolve_setting(mds[i], &c.name, n, v).map_err(|e| {
                 anyhow!(
                     "{}: parameter binding of component \"{}\": {e}",
-                    system.path.display(),
+                    system.structure.at(c.line),
                     c.name
                 )
             })?;
@@ -217,9 +216,10 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
         upsert(&mut settings[i], s);
     }
 
-    let links = resolve_links(&system.structure, &mds, &system.path)?;
+    let links = resolve_links(&system.structure, &mds)?;
     let inst_mds: Vec<(&str, &ModelDescription)> = names.iter().copied().zip(mds.iter().copied()).collect();
-    let (exchanges, n_slots) = exchange_order(&inst_mds, &links)?;
+    let (exchanges, n_slots) = exchange_order(&inst_mds, &links)
+        .map_err(|e| anyhow!("{}: {e:#}", system.structure.file.display()))?;
     for (k, e) in exchanges.iter().enumerate() {
         log::debug!(target: "harness", "exchange {k}: {:?} {}.[{}]", e.direction, names[e.instance], e.names.join(", "));
     }
@@ -332,10 +332,21 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
             )
         })?;
     if stop_time <= start_time {
-        bail!(
-            "{}: stop time {stop_time} is not after start time {start_time}",
-            sc.path.display()
-        );
+        // One of the two comes from the system's DefaultExperiment: point at the scenario's one.
+        let (span, key) = match (&scen.stop_time, &scen.start_time) {
+            (Some(s), _) => (s.span(), "stop_time"),
+            (None, Some(s)) => (s.span(), "start_time"),
+            (None, None) => (0..0, "stop_time"),
+        };
+        return Err(sc
+            .error(
+                span,
+                format!(
+                    "key `{key}`: stop time {stop_time} is not after start time {start_time} (with {}'s DefaultExperiment)",
+                    system.structure.file.display()
+                ),
+            )
+            .into());
     }
     let n = ((stop_time - start_time) / step).round();
     if (n * step - (stop_time - start_time)).abs() > 1e-9 * (stop_time - start_time).abs().max(1.0) {
@@ -372,11 +383,7 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
 
 /// Check every connection of `structure` (variables exist, output → input, same type, declared
 /// connector types agree, one source per input) and resolve it to variable indices.
-pub fn resolve_links(
-    structure: &SystemStructure,
-    mds: &[&ModelDescription],
-    source: &Path,
-) -> Result<Vec<Link>> {
+pub fn resolve_links(structure: &SystemStructure, mds: &[&ModelDescription]) -> Result<Vec<Link>> {
     let mut links = Vec::new();
     for c in &structure.connections {
         let from_i = structure
@@ -391,7 +398,7 @@ pub fn resolve_links(
             .expect("checked by the SSP reader");
         let what = format!(
             "{}: connection {}.{} → {}.{}",
-            source.display(),
+            structure.at(c.line),
             c.start_element,
             c.start_connector,
             c.end_element,
@@ -516,6 +523,7 @@ fn group_record(
 mod tests {
     use super::*;
     use crate::ssp::{Component, Connection};
+    use std::path::Path;
 
     fn md(text_vars: &str) -> ModelDescription {
         let text = format!(
@@ -534,8 +542,10 @@ mod tests {
             implementation: "CoSimulation".into(),
             connectors: vec![],
             parameters: vec![],
+            line: 0,
         };
         SystemStructure {
+            file: "sys.ssd".into(),
             name: "s".into(),
             system_name: "s".into(),
             components: vec![comp("a"), comp("b")],
@@ -546,6 +556,7 @@ mod tests {
                     start_connector: b.to_string(),
                     end_element: c.to_string(),
                     end_connector: d.to_string(),
+                    line: 0,
                 })
                 .collect(),
             default_experiment: Default::default(),
@@ -562,7 +573,7 @@ mod tests {
 
     fn links(conns: &[(&str, &str, &str, &str)]) -> Result<Vec<Link>> {
         let (a, b) = (md(VARS), md(VARS));
-        resolve_links(&system(conns), &[&a, &b], Path::new("sys.ssd"))
+        resolve_links(&system(conns), &[&a, &b])
     }
 
     #[test]

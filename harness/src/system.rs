@@ -1,5 +1,10 @@
 //! A system ready to run: its SSP structure and each component's FMU, unpacked and loaded once
 //! (instances of a run are created from these, so many runs share one unpacked copy).
+//!
+//! Two stages, so that bad input never runs FMU code: [`LoadedSystem::open`] reads the system
+//! file and each FMU's `modelDescription.xml` (unpacking the archives, no `dlopen`); the caller
+//! then checks the scenario against that ([`crate::plan::build_plan`]); only then
+//! [`LoadedSystem::load_libraries`] loads the binaries. [`LoadedSystem::load`] does both at once.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -17,7 +22,8 @@ pub struct LoadedSystem {
 }
 
 impl LoadedSystem {
-    pub fn load(path: &Path) -> Result<Self> {
+    /// Read the system and every component's model description; load no binary.
+    pub fn open(path: &Path) -> Result<Self> {
         let structure = read_system(path)?;
         let mut fmus: Vec<Arc<Fmu>> = Vec::new();
         let mut by_path: Vec<(PathBuf, Arc<Fmu>)> = Vec::new();
@@ -25,14 +31,7 @@ impl LoadedSystem {
             let fmu = match by_path.iter().find(|(p, _)| *p == c.fmu_path) {
                 Some((_, f)) => f.clone(),
                 None => {
-                    let f = Fmu::load(&c.fmu_path).with_context(|| {
-                        format!(
-                            "component \"{}\" of {} (source \"{}\")",
-                            c.name,
-                            path.display(),
-                            c.source
-                        )
-                    })?;
+                    let f = Fmu::open(&c.fmu_path).with_context(|| component_context(path, c))?;
                     by_path.push((c.fmu_path.clone(), f.clone()));
                     f
                 }
@@ -46,6 +45,22 @@ impl LoadedSystem {
         })
     }
 
+    /// Load every component's shared library (each distinct FMU once).
+    pub fn load_libraries(&self) -> Result<()> {
+        for (c, f) in self.structure.components.iter().zip(&self.fmus) {
+            f.load_library()
+                .with_context(|| component_context(&self.path, c))?;
+        }
+        Ok(())
+    }
+
+    /// [`LoadedSystem::open`] and [`LoadedSystem::load_libraries`].
+    pub fn load(path: &Path) -> Result<Self> {
+        let me = Self::open(path)?;
+        me.load_libraries()?;
+        Ok(me)
+    }
+
     pub fn index_of(&self, instance: &str) -> Option<usize> {
         self.structure.components.iter().position(|c| c.name == instance)
     }
@@ -57,4 +72,13 @@ impl LoadedSystem {
             .map(|c| c.name.as_str())
             .collect()
     }
+}
+
+fn component_context(system: &Path, c: &crate::ssp::Component) -> String {
+    format!(
+        "component \"{}\" of {} (source \"{}\")",
+        c.name,
+        system.display(),
+        c.source
+    )
 }

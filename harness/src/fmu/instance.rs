@@ -5,9 +5,9 @@
 use std::ffi::{CStr, CString, c_void};
 use std::fmt;
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, OnceLock};
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use fmi2_sys::*;
 
 use super::archive::UnpackedFmu;
@@ -17,20 +17,57 @@ use super::model_description::{Causality, ModelDescription, Value, VarType, Vari
 
 /// An FMU unpacked once and loaded once; instantiate it as many times as needed (also from several
 /// threads: each instance is used by one thread at a time).
+///
+/// Opening ([`Fmu::open`]) only unpacks the archive and parses `modelDescription.xml`; the shared
+/// library is loaded (`dlopen`) by [`Fmu::load_library`], at the latest by the first
+/// [`Instance::new`]. The master checks everything that needs only the XML (scenario, connections,
+/// algebraic loops) between the two, so that a bad input never runs an FMU's code.
 pub struct Fmu {
     // Field order matters: the library must be unloaded before its directory is removed.
-    lib: Fmi2Library,
+    lib: OnceLock<Fmi2Library>,
+    /// Serialises the first load (OnceLock cannot run a fallible initialiser on stable Rust).
+    loading: Mutex<()>,
     unpacked: UnpackedFmu,
 }
 
 impl Fmu {
-    pub fn load(path: &Path) -> Result<Arc<Self>> {
+    /// Unpack and parse the model description; check that the binary for this platform is in the
+    /// archive. Does not load it.
+    pub fn open(path: &Path) -> Result<Arc<Self>> {
         if !path.exists() {
             bail!("FMU file {} does not exist", path.display());
         }
         let unpacked = UnpackedFmu::open(path)?;
-        let lib = Fmi2Library::load(&unpacked.library_path())?;
-        Ok(Arc::new(Self { lib, unpacked }))
+        Ok(Arc::new(Self {
+            lib: OnceLock::new(),
+            loading: Mutex::new(()),
+            unpacked,
+        }))
+    }
+
+    /// [`Fmu::open`], then [`Fmu::load_library`].
+    pub fn load(path: &Path) -> Result<Arc<Self>> {
+        let fmu = Self::open(path)?;
+        fmu.load_library()?;
+        Ok(fmu)
+    }
+
+    /// Load the shared library and resolve the FMI functions (once; later calls return it).
+    pub fn load_library(&self) -> Result<&Fmi2Library> {
+        if let Some(lib) = self.lib.get() {
+            return Ok(lib);
+        }
+        let _guard = self.loading.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(lib) = self.lib.get() {
+            return Ok(lib);
+        }
+        let lib = Fmi2Library::load(&self.unpacked.library_path())
+            .with_context(|| format!("FMU {}", self.unpacked.source.display()))?;
+        Ok(self.lib.get_or_init(|| lib))
+    }
+
+    pub fn is_loaded(&self) -> bool {
+        self.lib.get().is_some()
     }
 
     pub fn model_description(&self) -> &ModelDescription {
@@ -41,8 +78,15 @@ impl Fmu {
         &self.unpacked.source
     }
 
+    /// The loaded C API.
+    ///
+    /// # Panics
+    /// If the library is not loaded yet: [`Fmu::load`] loads it; after [`Fmu::open`] call
+    /// [`Fmu::load_library`] (or create an [`Instance`]) first.
     pub fn library(&self) -> &Fmi2Library {
-        &self.lib
+        self.lib
+            .get()
+            .expect("Fmu::library called before Fmu::load_library")
     }
 }
 
@@ -120,6 +164,7 @@ unsafe impl Send for Instance {}
 impl Instance {
     /// `fmi2Instantiate` in Co-Simulation mode, with the model description's GUID.
     pub fn new(fmu: Arc<Fmu>, name: &str, logging_on: bool) -> Result<Self> {
+        let lib = fmu.load_library()?;
         let md = fmu.model_description();
         let env = LoggerEnv::new(name);
         let callbacks = Box::new(fmi2CallbackFunctions {
@@ -136,7 +181,7 @@ impl Instance {
         // SAFETY: all strings are NUL-terminated and live across the call; `callbacks` and `env` are
         // boxed (stable addresses) and kept in the Instance until after fmi2FreeInstance.
         let component = unsafe {
-            (fmu.lib.instantiate)(
+            (lib.instantiate)(
                 c_name.as_ptr(),
                 fmi2CoSimulation,
                 c_guid.as_ptr(),
@@ -179,7 +224,7 @@ impl Instance {
     /// The raw component and library, for measuring the master against direct C calls.
     /// Using them is `unsafe` business of the caller.
     pub fn raw(&self) -> (&Fmi2Library, fmi2Component) {
-        (&self.fmu.lib, self.component)
+        (self.fmu.library(), self.component)
     }
 
     pub fn time(&self) -> f64 {
@@ -226,7 +271,7 @@ impl Instance {
         self.time = start;
         // SAFETY: `component` is a live instance of this library (freed only in Drop).
         let s = unsafe {
-            (self.fmu.lib.setup_experiment)(
+            (self.fmu.library().setup_experiment)(
                 self.component,
                 tolerance.is_some() as fmi2Boolean,
                 tolerance.unwrap_or(0.0),
@@ -240,7 +285,7 @@ impl Instance {
 
     pub fn enter_initialization_mode(&mut self) -> Result<()> {
         // SAFETY: live instance.
-        let s = unsafe { (self.fmu.lib.enter_initialization_mode)(self.component) };
+        let s = unsafe { (self.fmu.library().enter_initialization_mode)(self.component) };
         self.check("fmi2EnterInitializationMode", s)?;
         self.state = State::Initializing;
         Ok(())
@@ -248,7 +293,7 @@ impl Instance {
 
     pub fn exit_initialization_mode(&mut self) -> Result<()> {
         // SAFETY: live instance.
-        let s = unsafe { (self.fmu.lib.exit_initialization_mode)(self.component) };
+        let s = unsafe { (self.fmu.library().exit_initialization_mode)(self.component) };
         self.check("fmi2ExitInitializationMode", s)?;
         self.state = State::Stepping;
         Ok(())
@@ -259,7 +304,7 @@ impl Instance {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmiCallError> {
         self.time = t;
         // SAFETY: live instance.
-        let s = unsafe { (self.fmu.lib.do_step)(self.component, t, h, fmi2True) };
+        let s = unsafe { (self.fmu.library().do_step)(self.component, t, h, fmi2True) };
         self.check("fmi2DoStep", s)?;
         self.time = t + h;
         Ok(())
@@ -267,7 +312,7 @@ impl Instance {
 
     pub fn terminate(&mut self) -> Result<()> {
         // SAFETY: live instance.
-        let s = unsafe { (self.fmu.lib.terminate)(self.component) };
+        let s = unsafe { (self.fmu.library().terminate)(self.component) };
         self.check("fmi2Terminate", s)?;
         self.state = State::Terminated;
         Ok(())
@@ -277,7 +322,9 @@ impl Instance {
     pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiCallError> {
         debug_assert_eq!(vrs.len(), values.len());
         // SAFETY: both slices have vrs.len() elements; the FMU only reads them during the call.
-        let s = unsafe { (self.fmu.lib.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        let s = unsafe {
+            (self.fmu.library().set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
         self.check("fmi2SetReal", s)
     }
 
@@ -285,36 +332,42 @@ impl Instance {
     pub fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiCallError> {
         debug_assert_eq!(vrs.len(), out.len());
         // SAFETY: `out` has room for vrs.len() values, which is what the FMU writes.
-        let s = unsafe { (self.fmu.lib.get_real)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        let s = unsafe {
+            (self.fmu.library().get_real)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        };
         self.check("fmi2GetReal", s)
     }
 
     pub fn set_integers(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiCallError> {
         // SAFETY: as set_reals.
-        let s =
-            unsafe { (self.fmu.lib.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        let s = unsafe {
+            (self.fmu.library().set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
         self.check("fmi2SetInteger", s)
     }
 
     pub fn get_integers(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiCallError> {
         // SAFETY: as get_reals.
-        let s =
-            unsafe { (self.fmu.lib.get_integer)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        let s = unsafe {
+            (self.fmu.library().get_integer)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        };
         self.check("fmi2GetInteger", s)
     }
 
     pub fn set_booleans(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmiCallError> {
         let v: Vec<fmi2Boolean> = values.iter().map(|&b| b as fmi2Boolean).collect();
         // SAFETY: as set_reals.
-        let s = unsafe { (self.fmu.lib.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), v.as_ptr()) };
+        let s =
+            unsafe { (self.fmu.library().set_boolean)(self.component, vrs.as_ptr(), vrs.len(), v.as_ptr()) };
         self.check("fmi2SetBoolean", s)
     }
 
     pub fn get_booleans(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmiCallError> {
         let mut v = vec![0 as fmi2Boolean; vrs.len()];
         // SAFETY: as get_reals.
-        let s =
-            unsafe { (self.fmu.lib.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
+        let s = unsafe {
+            (self.fmu.library().get_boolean)(self.component, vrs.as_ptr(), vrs.len(), v.as_mut_ptr())
+        };
         self.check("fmi2GetBoolean", s)?;
         for (o, b) in out.iter_mut().zip(v) {
             *o = b != fmi2False;
@@ -326,14 +379,14 @@ impl Instance {
         let c = CString::new(value).map_err(|_| anyhow!("string value {value:?} contains a NUL byte"))?;
         let p = c.as_ptr();
         // SAFETY: one value reference, one NUL-terminated string that lives across the call.
-        let s = unsafe { (self.fmu.lib.set_string)(self.component, &vr, 1, &p) };
+        let s = unsafe { (self.fmu.library().set_string)(self.component, &vr, 1, &p) };
         Ok(self.check("fmi2SetString", s)?)
     }
 
     pub fn get_string(&mut self, vr: u32) -> Result<String> {
         let mut p: fmi2String = std::ptr::null();
         // SAFETY: one value reference, one output slot.
-        let s = unsafe { (self.fmu.lib.get_string)(self.component, &vr, 1, &mut p) };
+        let s = unsafe { (self.fmu.library().get_string)(self.component, &vr, 1, &mut p) };
         self.check("fmi2GetString", s)?;
         if p.is_null() {
             return Ok(String::new());
@@ -443,13 +496,13 @@ impl Drop for Instance {
         // fmi2Terminate is allowed after initialisation only (not in initialization mode).
         if self.state == State::Stepping {
             // SAFETY: live instance in a state where fmi2Terminate is allowed.
-            let s = unsafe { (self.fmu.lib.terminate)(self.component) };
+            let s = unsafe { (self.fmu.library().terminate)(self.component) };
             if s > fmi2Warning {
                 log::warn!("fmi2Terminate on \"{}\" returned {}", self.name, status_name(s));
             }
         }
         // SAFETY: the component came from this library's fmi2Instantiate and is freed exactly once.
-        unsafe { (self.fmu.lib.free_instance)(self.component) };
+        unsafe { (self.fmu.library().free_instance)(self.component) };
     }
 }
 

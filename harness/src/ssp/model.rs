@@ -26,6 +26,8 @@ pub struct Component {
     pub connectors: Vec<Connector>,
     /// Parameter values from every binding, in document order (later ones win).
     pub parameters: Vec<(String, Value)>,
+    /// Line of the `<ssd:Component>` element in the .ssd (for messages; 0 if not from a file).
+    pub line: u32,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +36,8 @@ pub struct Connection {
     pub start_connector: String,
     pub end_element: String,
     pub end_connector: String,
+    /// Line of the `<ssd:Connection>` element in the .ssd (for messages; 0 if not from a file).
+    pub line: u32,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -46,6 +50,8 @@ pub struct SsdExperiment {
 
 #[derive(Debug)]
 pub struct SystemStructure {
+    /// The .ssd as shown in messages (`x.ssp!/SystemStructure.ssd` inside an archive).
+    pub file: PathBuf,
     pub name: String,
     pub system_name: String,
     pub components: Vec<Component>,
@@ -58,5 +64,14 @@ pub struct SystemStructure {
 impl SystemStructure {
     pub fn component(&self, name: &str) -> Option<&Component> {
         self.components.iter().find(|c| c.name == name)
+    }
+
+    /// `file:line` of an element, for messages (just the file when the line is unknown).
+    pub fn at(&self, line: u32) -> String {
+        if line == 0 {
+            self.file.display().to_string()
+        } else {
+            format!("{}:{line}", self.file.display())
+        }
     }
 }

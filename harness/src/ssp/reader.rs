@@ -9,6 +9,97 @@ use super::model::{Component, Connection, Connector, SsdExperiment, SystemStruct
 use crate::fmu::{Value, VarType};
 use crate::xml::{XmlError, XmlFile, child, children, parse_bool, parse_double};
 
+/// Child elements the SSP 1.0 schema allows where this reader looks (local names). Anything else
+/// is a mistake (a typo, another standard's element) and is reported, not silently ignored.
+/// Elements allowed by the schema that the master does not support are refused where they are
+/// read, with their own message.
+mod allowed {
+    pub const ROOT: &[&str] = &[
+        "System",
+        "Enumerations",
+        "Units",
+        "DefaultExperiment",
+        "MetaData",
+        "Annotations",
+    ];
+    pub const SYSTEM: &[&str] = &[
+        "Connectors",
+        "ElementGeometry",
+        "ParameterBindings",
+        "Elements",
+        "Connections",
+        "SignalDictionaries",
+        "SystemGeometry",
+        "GraphicalElements",
+        "Annotations",
+    ];
+    pub const ELEMENTS: &[&str] = &["Component", "System", "SignalDictionaryReference"];
+    pub const COMPONENT: &[&str] = &[
+        "Connectors",
+        "ElementGeometry",
+        "ParameterBindings",
+        "Annotations",
+    ];
+    pub const CONNECTORS: &[&str] = &["Connector"];
+    pub const CONNECTOR: &[&str] = &[
+        "Real",
+        "Integer",
+        "Boolean",
+        "String",
+        "Enumeration",
+        "Binary",
+        "ConnectorGeometry",
+        "Annotations",
+    ];
+    pub const CONNECTIONS: &[&str] = &["Connection"];
+    pub const CONNECTION: &[&str] = &[
+        "LinearTransformation",
+        "BooleanMappingTransformation",
+        "IntegerMappingTransformation",
+        "EnumerationMappingTransformation",
+        "ConnectionGeometry",
+        "Annotations",
+    ];
+    pub const PARAMETER_BINDINGS: &[&str] = &["ParameterBinding"];
+    pub const PARAMETER_BINDING: &[&str] = &["ParameterValues", "ParameterMapping", "Annotations"];
+    pub const PARAMETER_VALUES: &[&str] = &["ParameterSet"];
+    pub const DEFAULT_EXPERIMENT: &[&str] = &["Annotations"];
+    pub const PARAMETER_SET: &[&str] = &["Enumerations", "Units", "Parameters", "Annotations"];
+    pub const PARAMETERS: &[&str] = &["Parameter"];
+    pub const PARAMETER: &[&str] = &[
+        "Real",
+        "Integer",
+        "Boolean",
+        "String",
+        "Enumeration",
+        "Binary",
+        "Annotations",
+    ];
+}
+
+/// Refuse child elements of `node` that the schema does not allow there.
+fn only_known_children(x: &XmlFile<'_>, node: Node<'_, '_>, known: &[&str]) -> Result<(), XmlError> {
+    for c in node.children().filter(Node::is_element) {
+        let name = c.tag_name().name();
+        if !known.contains(&name) {
+            return Err(x.error(
+                c,
+                format!(
+                    "unknown element <{}> in <{}> (SSP 1.0 allows: {})",
+                    name,
+                    node.tag_name().name(),
+                    known.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn line_of(x: &XmlFile<'_>, n: Node<'_, '_>) -> u32 {
+    x.doc.text_pos_at(n.range().start).row
+}
+
 /// Read a system from a `.ssp` archive or a `.ssd` file.
 pub fn read_system(path: &Path) -> Result<SystemStructure> {
     if !path.exists() {
@@ -59,8 +150,10 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
             .attr_error(root, "version", format!("SSP version \"{version}\" is not 1.x"))
             .into());
     }
+    only_known_children(&x, root, allowed::ROOT)?;
     let name = x.req(root, "name")?.to_string();
     let system = child(root, "System").ok_or_else(|| x.error(root, "no <ssd:System> element"))?;
+    only_known_children(&x, system, allowed::SYSTEM)?;
     let system_name = x.req(system, "name")?.to_string();
     if let Some(c) = child(system, "Connectors").and_then(|c| child(c, "Connector")) {
         return Err(x
@@ -81,6 +174,7 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
 
     let mut components = Vec::new();
     if let Some(elements) = child(system, "Elements") {
+        only_known_children(&x, elements, allowed::ELEMENTS)?;
         for e in elements.children().filter(Node::is_element) {
             match e.tag_name().name() {
                 "Component" => components.push(parse_component(&x, e, base)?),
@@ -100,7 +194,9 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
 
     let mut connections = Vec::new();
     if let Some(cs) = child(system, "Connections") {
+        only_known_children(&x, cs, allowed::CONNECTIONS)?;
         for c in children(cs, "Connection") {
+            only_known_children(&x, c, allowed::CONNECTION)?;
             let start_element = c.attribute("startElement").ok_or_else(|| {
                 x.error(
                     c,
@@ -113,8 +209,14 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
                     "a connection without endElement (to a system connector) is not supported",
                 )
             })?;
-            if child(c, "LinearTransformation").is_some()
-                || child(c, "BooleanMappingTransformation").is_some()
+            if [
+                "LinearTransformation",
+                "BooleanMappingTransformation",
+                "IntegerMappingTransformation",
+                "EnumerationMappingTransformation",
+            ]
+            .iter()
+            .any(|t| child(c, t).is_some())
             {
                 return Err(x.error(c, "connection transformations are not supported").into());
             }
@@ -123,14 +225,47 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
                 start_connector: x.req(c, "startConnector")?.to_string(),
                 end_element: end_element.to_string(),
                 end_connector: x.req(c, "endConnector")?.to_string(),
+                line: line_of(&x, c),
             };
-            for (el, attr) in [
-                (&conn.start_element, "startElement"),
-                (&conn.end_element, "endElement"),
+            for (el, conn_name, attr, conn_attr) in [
+                (
+                    &conn.start_element,
+                    &conn.start_connector,
+                    "startElement",
+                    "startConnector",
+                ),
+                (
+                    &conn.end_element,
+                    &conn.end_connector,
+                    "endElement",
+                    "endConnector",
+                ),
             ] {
-                if !components.iter().any(|k: &Component| &k.name == el) {
+                let Some(k) = components.iter().find(|k: &&Component| &k.name == el) else {
+                    let known: Vec<&str> = components.iter().map(|k| k.name.as_str()).collect();
                     return Err(x
-                        .attr_error(c, attr, format!("connection refers to unknown element \"{el}\""))
+                        .attr_error(
+                            c,
+                            attr,
+                            format!(
+                                "connection refers to unknown element \"{el}\" (components: {})",
+                                known.join(", ")
+                            ),
+                        )
+                        .into());
+                };
+                // A component that declares its connectors is connected through them only.
+                if !k.connectors.is_empty() && !k.connectors.iter().any(|d| &d.name == conn_name) {
+                    let known: Vec<&str> = k.connectors.iter().map(|d| d.name.as_str()).collect();
+                    return Err(x
+                        .attr_error(
+                            c,
+                            conn_attr,
+                            format!(
+                                "connection refers to connector \"{conn_name}\", which component \"{el}\" does not declare (its connectors: {})",
+                                known.join(", ")
+                            ),
+                        )
                         .into());
                 }
             }
@@ -140,22 +275,54 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
 
     let mut default_experiment = SsdExperiment::default();
     if let Some(de) = child(root, "DefaultExperiment") {
+        only_known_children(&x, de, allowed::DEFAULT_EXPERIMENT)?;
         default_experiment.start_time = opt_double(&x, de, "startTime")?;
         default_experiment.stop_time = opt_double(&x, de, "stopTime")?;
+        for (name, v) in [
+            ("startTime", default_experiment.start_time),
+            ("stopTime", default_experiment.stop_time),
+        ] {
+            if v.is_some_and(|v| !v.is_finite()) {
+                return Err(x
+                    .attr_error(de, name, format!("attribute `{name}` must be finite"))
+                    .into());
+            }
+        }
+        if let (Some(a), Some(b)) = (default_experiment.start_time, default_experiment.stop_time) {
+            if b <= a {
+                return Err(x
+                    .attr_error(
+                        de,
+                        "stopTime",
+                        format!("attribute `stopTime`: stop time {b} is not after start time {a}"),
+                    )
+                    .into());
+            }
+        }
     }
     // Vendor step annotations: the OSP one in the DefaultExperiment, the OMSimulator one on the system.
     for n in x.doc.descendants().filter(Node::is_element) {
-        let step = match n.tag_name().name() {
-            "FixedStepAlgorithm" => opt_double(&x, n, "baseStepSize")?,
-            "FixedStepMaster" => opt_double(&x, n, "stepSize")?,
-            _ => None,
+        let (step, attr) = match n.tag_name().name() {
+            "FixedStepAlgorithm" => (opt_double(&x, n, "baseStepSize")?, "baseStepSize"),
+            "FixedStepMaster" => (opt_double(&x, n, "stepSize")?, "stepSize"),
+            _ => (None, ""),
         };
+        if let Some(h) = step.filter(|h| !(*h > 0.0 && h.is_finite())) {
+            return Err(x
+                .attr_error(
+                    n,
+                    attr,
+                    format!("attribute `{attr}`: the step must be positive and finite, got {h}"),
+                )
+                .into());
+        }
         if default_experiment.step_size.is_none() {
             default_experiment.step_size = step;
         }
     }
 
     Ok(SystemStructure {
+        file: file.to_path_buf(),
         name,
         system_name,
         components,
@@ -175,6 +342,7 @@ fn opt_double(x: &XmlFile<'_>, n: Node<'_, '_>, name: &str) -> Result<Option<f64
 }
 
 fn parse_component(x: &XmlFile<'_>, e: Node<'_, '_>, base: &Path) -> Result<Component> {
+    only_known_children(x, e, allowed::COMPONENT)?;
     let name = x.req(e, "name")?.to_string();
     let source = x.req(e, "source")?.to_string();
     let mime_type = e
@@ -198,7 +366,9 @@ fn parse_component(x: &XmlFile<'_>, e: Node<'_, '_>, base: &Path) -> Result<Comp
     }
     let mut connectors = Vec::new();
     if let Some(cs) = child(e, "Connectors") {
+        only_known_children(x, cs, allowed::CONNECTORS)?;
         for c in children(cs, "Connector") {
+            only_known_children(x, c, allowed::CONNECTOR)?;
             let var_type = c
                 .children()
                 .filter(Node::is_element)
@@ -219,7 +389,12 @@ fn parse_component(x: &XmlFile<'_>, e: Node<'_, '_>, base: &Path) -> Result<Comp
     }
     let mut parameters = Vec::new();
     if let Some(bs) = child(e, "ParameterBindings") {
+        only_known_children(x, bs, allowed::PARAMETER_BINDINGS)?;
         for b in children(bs, "ParameterBinding") {
+            only_known_children(x, b, allowed::PARAMETER_BINDING)?;
+            if let Some(pv) = child(b, "ParameterValues") {
+                only_known_children(x, pv, allowed::PARAMETER_VALUES)?;
+            }
             if b.attribute("prefix").is_some_and(|p| !p.is_empty()) {
                 return Err(x
                     .attr_error(b, "prefix", "parameter bindings with a prefix are not supported")
@@ -240,6 +415,7 @@ fn parse_component(x: &XmlFile<'_>, e: Node<'_, '_>, base: &Path) -> Result<Comp
         }
     }
     Ok(Component {
+        line: line_of(x, e),
         fmu_path: base.join(&source),
         name,
         source,
@@ -272,10 +448,13 @@ pub fn read_ssv(path: &Path) -> Result<Vec<(String, Value)>> {
 
 fn parse_parameter_set(x: &XmlFile<'_>, set: Node<'_, '_>) -> Result<Vec<(String, Value)>, XmlError> {
     let mut out = Vec::new();
+    only_known_children(x, set, allowed::PARAMETER_SET)?;
     let Some(ps) = child(set, "Parameters") else {
         return Ok(out);
     };
+    only_known_children(x, ps, allowed::PARAMETERS)?;
     for p in children(ps, "Parameter") {
+        only_known_children(x, p, allowed::PARAMETER)?;
         let name = x.req(p, "name")?.to_string();
         let t = p
             .children()
@@ -387,6 +566,91 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("parameter \"k\"") && e.contains("two"), "{e}");
+    }
+
+    fn err(text: &str) -> String {
+        parse_ssd(Path::new("x.ssd"), text, Path::new("."))
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn unknown_elements_are_refused_with_their_line() {
+        let e = err(&SSD.replace(
+            "<ssd:Elements>",
+            "<ssd:Elements><ssd:Componnent name=\"b\" source=\"b.fmu\"/>",
+        ));
+        assert!(
+            e.starts_with("x.ssd:6:") && e.contains("unknown element <Componnent> in <Elements>"),
+            "{e}"
+        );
+        let e = err(&SSD.replace("<ssc:Real/>", "<ssc:Reel/>"));
+        assert!(
+            e.starts_with("x.ssd:8:") && e.contains("<Reel> in <Connector>"),
+            "{e}"
+        );
+        let e = err(&SSD.replace("<ssv:Real value", "<ssv:Rael value"));
+        assert!(
+            e.starts_with("x.ssd:14:") && e.contains("<Rael> in <Parameter>"),
+            "{e}"
+        );
+        let e = err(&SSD.replace("<ssd:DefaultExperiment", "<ssd:Experiment"));
+        assert!(
+            e.contains("unknown element <Experiment> in <SystemStructureDescription>"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn dangling_connections_are_refused_with_their_line() {
+        let with = |c: &str| {
+            SSD.replace(
+                "</ssd:Elements>",
+                &format!("</ssd:Elements><ssd:Connections>{c}</ssd:Connections>"),
+            )
+        };
+        let e = err(&with(
+            r#"<ssd:Connection startElement="a" startConnector="z" endElement="a" endConnector="y"/>"#,
+        ));
+        assert!(
+            e.starts_with("x.ssd:23:")
+                && e.contains("connector \"z\", which component \"a\" does not declare (its connectors: y)"),
+            "{e}"
+        );
+        let e = err(&with(
+            r#"<ssd:Connection startElement="a" startConnector="y" endElement="q" endConnector="u"/>"#,
+        ));
+        assert!(
+            e.starts_with("x.ssd:23:") && e.contains("unknown element \"q\" (components: a)"),
+            "{e}"
+        );
+        let ok = parse_ssd(
+            Path::new("x.ssd"),
+            &with(r#"<ssd:Connection startElement="a" startConnector="y" endElement="a" endConnector="y"/>"#),
+            Path::new("."),
+        )
+        .unwrap();
+        assert_eq!(ok.connections[0].line, 23);
+        assert_eq!(ok.components[0].line, 7);
+    }
+
+    #[test]
+    fn bad_experiments_are_refused() {
+        let e = err(&SSD.replace("stopTime=\"3\"", "stopTime=\"0.5\""));
+        assert!(
+            e.starts_with("x.ssd:25:") && e.contains("stop time 0.5 is not after start time 1"),
+            "{e}"
+        );
+        let e = err(&SSD.replace("stopTime=\"3\"", "stopTime=\"soon\""));
+        assert!(e.contains("`soon` is not an xs:double"), "{e}");
+        let e = err(&SSD.replace(
+            "stopTime=\"3\"/>",
+            "stopTime=\"3\"><ssd:Annotations><ssc:Annotation type=\"t\"><FixedStepAlgorithm baseStepSize=\"-0.01\"/></ssc:Annotation></ssd:Annotations></ssd:DefaultExperiment>",
+        ));
+        assert!(
+            e.contains("`baseStepSize`: the step must be positive and finite, got -0.01"),
+            "{e}"
+        );
     }
 
     #[test]
