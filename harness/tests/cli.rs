@@ -1,11 +1,10 @@
-//! The `harness` binary against the packaged FMUs: a good run, bad FMUs (bad XML, missing binary,
-//! wrong GUID, built here from the packaged FMU with the zip crate), bad scenario files, and a run
-//! that fails mid-way. Each failure must give a clear message and a non-zero exit code.
+//! The `harness` binary against the packaged FMUs: a good run, bad scenario files, and a run that
+//! fails mid-way. Each failure must give a clear message and a non-zero exit code. Broken FMU
+//! files, faulty FMUs and validation before loading are in `hardening_*.rs`.
 //!
 //! The FMUs are looked for in `$HARNESS_FMU_DIR` or `$EHRA_FMU_DIR`, else `<repo>/target/fmu/` (the test command
 //! packages first). If they are absent the tests fail with a message saying so.
 
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -92,30 +91,6 @@ fn write_scenario(dir: &Path, name: &str, system: &Path, extra: &str) -> PathBuf
     p
 }
 
-/// Copy `src` to `dst` changing entries: `edit(name, bytes)` returns the new bytes or None to drop.
-/// Rewrites one entry of an FMU archive: new bytes, or `None` to drop the entry.
-type Edit = Box<dyn Fn(&str, Vec<u8>) -> Option<Vec<u8>>>;
-
-fn rewrite_fmu(src: &Path, dst: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>) {
-    let mut zin = zip::ZipArchive::new(std::fs::File::open(src).unwrap()).unwrap();
-    let mut zout = zip::ZipWriter::new(std::fs::File::create(dst).unwrap());
-    for i in 0..zin.len() {
-        let mut e = zin.by_index(i).unwrap();
-        let name = e.name().unwrap().to_string();
-        if e.is_dir() {
-            continue;
-        }
-        let mut data = Vec::new();
-        e.read_to_end(&mut data).unwrap();
-        if let Some(d) = edit(&name, data) {
-            zout.start_file(name.as_str(), zip::write::SimpleFileOptions::default())
-                .unwrap();
-            zout.write_all(&d).unwrap();
-        }
-    }
-    zout.finish().unwrap();
-}
-
 #[test]
 fn a_good_run_writes_the_fmpy_layout_and_is_reproducible() {
     let fmus = fmu_dir();
@@ -161,68 +136,6 @@ fn a_good_run_writes_the_fmpy_layout_and_is_reproducible() {
     assert_eq!(rows[200][0], 2.0);
     assert_eq!(rows[37][0], 37.0 * 0.01, "integer time t_k = t0 + k·h");
     assert!(rows.iter().flatten().all(|v| v.is_finite()));
-}
-
-#[test]
-fn malformed_fmus_give_clear_errors() {
-    let fmus = fmu_dir();
-    let dir = tempfile::tempdir().unwrap();
-    let plant = fmus.join("ehra_plant.fmu");
-    let ctrl = fmus.join("ehra_controller.fmu");
-    let cases: Vec<(&str, Edit, &str)> = vec![
-        (
-            "bad_xml.fmu",
-            Box::new(|n, d| {
-                if n == "modelDescription.xml" {
-                    Some(d[..d.len() / 2].to_vec())
-                } else {
-                    Some(d)
-                }
-            }),
-            "modelDescription.xml:",
-        ),
-        (
-            "no_binary.fmu",
-            Box::new(|n, d| if n.starts_with("binaries/") { None } else { Some(d) }),
-            "missing binary binaries/linux64/ehra_plant.so",
-        ),
-        (
-            "wrong_guid.fmu",
-            Box::new(|n, d| {
-                if n == "modelDescription.xml" {
-                    let s = String::from_utf8(d).unwrap();
-                    let i = s.find("guid=\"").unwrap() + 6;
-                    Some(
-                        format!(
-                            "{}00000000-0000-0000-0000-000000000000{}",
-                            &s[..i],
-                            &s[s[i..].find('"').unwrap() + i..]
-                        )
-                        .into_bytes(),
-                    )
-                } else {
-                    Some(d)
-                }
-            }),
-            "fmi2Instantiate of \"plant\"",
-        ),
-    ];
-    for (name, edit, expected) in cases {
-        let sub = dir.path().join(name.trim_end_matches(".fmu"));
-        std::fs::create_dir_all(&sub).unwrap();
-        let bad = sub.join(name);
-        rewrite_fmu(&plant, &bad, edit);
-        let ssd = write_ssd(&sub, &bad, &ctrl);
-        let sc = write_scenario(&sub, "s.toml", &ssd, "");
-        let o = harness(&["run", sc.to_str().unwrap(), "-o", "x.csv"], &sub);
-        let err = stderr(&o);
-        assert!(!o.status.success(), "{name}: must fail");
-        assert!(err.contains(expected), "{name}: expected `{expected}` in:\n{err}");
-        assert!(
-            !sub.join("x.csv").exists(),
-            "{name}: no result file for a run that never started"
-        );
-    }
 }
 
 #[test]

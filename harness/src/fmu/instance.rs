@@ -98,17 +98,20 @@ pub struct FmiCallError {
     pub time: f64,
     pub status: fmi2Status,
     pub last_message: Option<String>,
+    /// The FMU file's name (e.g. `ehra_plant.fmu`).
+    pub fmu: String,
 }
 
 impl fmt::Display for FmiCallError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} on instance \"{}\" at t = {} s returned {}",
+            "{} on instance \"{}\" at t = {} s returned {} (FMU {})",
             self.function,
             self.instance,
             self.time,
-            status_name(self.status)
+            status_name(self.status),
+            self.fmu
         )?;
         match &self.last_message {
             Some(m) => write!(f, "; the FMU's last message: {m}"),
@@ -262,6 +265,12 @@ impl Instance {
                     time: self.time,
                     status,
                     last_message: self.env.last_message(),
+                    fmu: self
+                        .fmu
+                        .source()
+                        .file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default(),
                 })
             }
         }
@@ -554,10 +563,11 @@ mod tests {
             time: 1.25,
             status: fmi2Discard,
             last_message: Some("step rejected".into()),
+            fmu: "ehra_plant.fmu".into(),
         };
         assert_eq!(
             e.to_string(),
-            "fmi2DoStep on instance \"plant\" at t = 1.25 s returned fmi2Discard; the FMU's last message: step rejected"
+            "fmi2DoStep on instance \"plant\" at t = 1.25 s returned fmi2Discard (FMU ehra_plant.fmu); the FMU's last message: step rejected"
         );
     }
 }
