@@ -8,17 +8,31 @@ repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="$repo_root/.venv"
 requirements="$repo_root/tests/python/requirements.txt"
 
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+apt_updated=false
+apt_install() {
+    if [ "$apt_updated" = false ]; then
+        "${sudo_cmd[@]}" apt-get update -qq
+        apt_updated=true
+    fi
+    DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq "$@" >/dev/null
+}
+
 if ! command -v xmllint >/dev/null 2>&1; then
     echo "setup_venv: installing xmllint (libxml2-utils)"
-    sudo_cmd=()
-    if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
-    "${sudo_cmd[@]}" apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq libxml2-utils >/dev/null
+    apt_install libxml2-utils
 fi
 
 if [ ! -x "$venv/bin/python" ]; then
     echo "setup_venv: creating $venv"
-    python3 -m venv "$venv"
+    if ! python3 -m venv "$venv"; then
+        # Debian's python3 ships venv/ensurepip separately.
+        rm -rf "$venv"
+        echo "setup_venv: installing python3-venv"
+        apt_install python3-venv
+        python3 -m venv "$venv"
+    fi
 fi
 
 # A stamp holding the requirements' content: pip runs only when they changed.
