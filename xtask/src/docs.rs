@@ -20,11 +20,23 @@ fn esc(s: &str) -> String {
     out
 }
 
+/// Markdown to HTML. Links into the source tree (`src/plant.rs`) mean nothing inside an FMU, so
+/// relative links are reduced to their text; absolute ones (`https://…`, `#anchors`) stay.
 fn markdown_to_html(markdown: &str) -> String {
-    use pulldown_cmark::{Options, Parser, html};
-    let parser = Parser::new_ext(markdown, Options::ENABLE_TABLES | Options::ENABLE_FOOTNOTES);
+    use pulldown_cmark::{Event, Options, Parser, Tag, TagEnd, html};
+    let mut open_links = Vec::new();
+    let events =
+        Parser::new_ext(markdown, Options::ENABLE_TABLES | Options::ENABLE_FOOTNOTES).filter(|e| match e {
+            Event::Start(Tag::Link { dest_url, .. }) => {
+                let keep = dest_url.contains("://") || dest_url.starts_with('#');
+                open_links.push(keep);
+                keep
+            }
+            Event::End(TagEnd::Link) => open_links.pop().unwrap_or(true),
+            _ => true,
+        });
     let mut out = String::new();
-    html::push_html(&mut out, parser);
+    html::push_html(&mut out, events);
     out
 }
 
@@ -229,6 +241,18 @@ mod tests {
         assert!(html.contains("<td>1.5e9</td>"));
         assert!(html.contains("[0, INF]"));
         assert!(html.contains(&guid(&INFO)));
+    }
+
+    #[test]
+    fn relative_links_become_text() {
+        let html = index_html(
+            &INFO,
+            Some("See [`Plant`](src/plant.rs) and [FMI](https://fmi-standard.org)."),
+        );
+        assert!(
+            html.contains("See <code>Plant</code> and <a href=\"https://fmi-standard.org\">FMI</a>."),
+            "{html}"
+        );
     }
 
     #[test]
