@@ -206,6 +206,15 @@ fn bad_ssp_system_files_are_rejected_with_file_line_and_element_before_loading()
             ],
         ),
         (
+            "unknown_attribute.ssd",
+            vec![],
+            Box::new(|s: String| s.replacen("startConnector=", "startConector=", 1)),
+            vec![
+                "unknown_attribute.ssd:10:",
+                "unknown attribute `startConector` of <Connection>",
+            ],
+        ),
+        (
             "unknown_attribute_value.ssd",
             vec![],
             Box::new(|s: String| s.replace("stopTime=\"1\"", "stopTime=\"one\"")),

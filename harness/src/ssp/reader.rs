@@ -77,6 +77,58 @@ mod allowed {
     ];
 }
 
+/// Attributes (without a namespace) the SSP 1.0 schema allows on the elements this reader reads.
+/// Namespaced attributes (vendor extensions) are accepted.
+mod attributes {
+    /// `ssc:ABaseElement` + `ssc:ATopLevelMetaData` + the root's `version`/`name`.
+    pub const ROOT: &[&str] = &[
+        "version",
+        "name",
+        "id",
+        "description",
+        "author",
+        "fileversion",
+        "copyright",
+        "license",
+        "generationTool",
+        "generationDateAndTime",
+    ];
+    pub const SYSTEM: &[&str] = &["name", "id", "description"];
+    pub const COMPONENT: &[&str] = &["name", "id", "description", "type", "source", "implementation"];
+    pub const CONNECTOR: &[&str] = &["name", "id", "description", "kind"];
+    pub const CONNECTION: &[&str] = &[
+        "startElement",
+        "startConnector",
+        "endElement",
+        "endConnector",
+        "suppressUnitConversion",
+        "id",
+        "description",
+    ];
+    pub const DEFAULT_EXPERIMENT: &[&str] = &["startTime", "stopTime", "id", "description"];
+    pub const PARAMETER_BINDING: &[&str] = &["type", "source", "sourceBase", "prefix", "id", "description"];
+    pub const PARAMETER: &[&str] = &["name", "id", "description"];
+    pub const VALUE: &[&str] = &["value", "unit", "name", "mimeType"];
+}
+
+/// Refuse attributes of `node` (without a namespace) that the schema does not allow there.
+fn only_known_attributes(x: &XmlFile<'_>, node: Node<'_, '_>, known: &[&str]) -> Result<(), XmlError> {
+    for a in node.attributes() {
+        if a.namespace().is_none() && !known.contains(&a.name()) {
+            return Err(x.error_at(
+                a.range().start,
+                format!(
+                    "unknown attribute `{}` of <{}> (SSP 1.0 allows: {})",
+                    a.name(),
+                    node.tag_name().name(),
+                    known.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Refuse child elements of `node` that the schema does not allow there.
 fn only_known_children(x: &XmlFile<'_>, node: Node<'_, '_>, known: &[&str]) -> Result<(), XmlError> {
     for c in node.children().filter(Node::is_element) {
@@ -151,9 +203,11 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
             .into());
     }
     only_known_children(&x, root, allowed::ROOT)?;
+    only_known_attributes(&x, root, attributes::ROOT)?;
     let name = x.req(root, "name")?.to_string();
     let system = child(root, "System").ok_or_else(|| x.error(root, "no <ssd:System> element"))?;
     only_known_children(&x, system, allowed::SYSTEM)?;
+    only_known_attributes(&x, system, attributes::SYSTEM)?;
     let system_name = x.req(system, "name")?.to_string();
     if let Some(c) = child(system, "Connectors").and_then(|c| child(c, "Connector")) {
         return Err(x
@@ -197,6 +251,7 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
         only_known_children(&x, cs, allowed::CONNECTIONS)?;
         for c in children(cs, "Connection") {
             only_known_children(&x, c, allowed::CONNECTION)?;
+            only_known_attributes(&x, c, attributes::CONNECTION)?;
             let start_element = c.attribute("startElement").ok_or_else(|| {
                 x.error(
                     c,
@@ -276,6 +331,7 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
     let mut default_experiment = SsdExperiment::default();
     if let Some(de) = child(root, "DefaultExperiment") {
         only_known_children(&x, de, allowed::DEFAULT_EXPERIMENT)?;
+        only_known_attributes(&x, de, attributes::DEFAULT_EXPERIMENT)?;
         default_experiment.start_time = opt_double(&x, de, "startTime")?;
         default_experiment.stop_time = opt_double(&x, de, "stopTime")?;
         for (name, v) in [
@@ -343,6 +399,7 @@ fn opt_double(x: &XmlFile<'_>, n: Node<'_, '_>, name: &str) -> Result<Option<f64
 
 fn parse_component(x: &XmlFile<'_>, e: Node<'_, '_>, base: &Path) -> Result<Component> {
     only_known_children(x, e, allowed::COMPONENT)?;
+    only_known_attributes(x, e, attributes::COMPONENT)?;
     let name = x.req(e, "name")?.to_string();
     let source = x.req(e, "source")?.to_string();
     let mime_type = e
@@ -369,6 +426,7 @@ fn parse_component(x: &XmlFile<'_>, e: Node<'_, '_>, base: &Path) -> Result<Comp
         only_known_children(x, cs, allowed::CONNECTORS)?;
         for c in children(cs, "Connector") {
             only_known_children(x, c, allowed::CONNECTOR)?;
+            only_known_attributes(x, c, attributes::CONNECTOR)?;
             let var_type = c
                 .children()
                 .filter(Node::is_element)
@@ -392,6 +450,7 @@ fn parse_component(x: &XmlFile<'_>, e: Node<'_, '_>, base: &Path) -> Result<Comp
         only_known_children(x, bs, allowed::PARAMETER_BINDINGS)?;
         for b in children(bs, "ParameterBinding") {
             only_known_children(x, b, allowed::PARAMETER_BINDING)?;
+            only_known_attributes(x, b, attributes::PARAMETER_BINDING)?;
             if let Some(pv) = child(b, "ParameterValues") {
                 only_known_children(x, pv, allowed::PARAMETER_VALUES)?;
             }
@@ -449,17 +508,20 @@ pub fn read_ssv(path: &Path) -> Result<Vec<(String, Value)>> {
 fn parse_parameter_set(x: &XmlFile<'_>, set: Node<'_, '_>) -> Result<Vec<(String, Value)>, XmlError> {
     let mut out = Vec::new();
     only_known_children(x, set, allowed::PARAMETER_SET)?;
+    only_known_attributes(x, set, attributes::ROOT)?;
     let Some(ps) = child(set, "Parameters") else {
         return Ok(out);
     };
     only_known_children(x, ps, allowed::PARAMETERS)?;
     for p in children(ps, "Parameter") {
         only_known_children(x, p, allowed::PARAMETER)?;
+        only_known_attributes(x, p, attributes::PARAMETER)?;
         let name = x.req(p, "name")?.to_string();
         let t = p
             .children()
             .find(|c| c.is_element() && c.tag_name().name() != "Annotations")
             .ok_or_else(|| x.error(p, format!("parameter \"{name}\" has no value element")))?;
+        only_known_attributes(x, t, attributes::VALUE)?;
         let raw = x.req(t, "value")?;
         let bad = |e: String| x.attr_error(t, "value", format!("parameter \"{name}\": {e}"));
         let value = match t.tag_name().name() {
@@ -594,6 +656,13 @@ mod tests {
             e.starts_with("x.ssd:14:") && e.contains("<Rael> in <Parameter>"),
             "{e}"
         );
+        let e = err(&SSD.replace("source=\"a.fmu\"", "source=\"a.fmu\" sourse=\"b.fmu\""));
+        assert!(
+            e.starts_with("x.ssd:7:") && e.contains("unknown attribute `sourse` of <Component>"),
+            "{e}"
+        );
+        let e = err(&SSD.replace("<ssv:Real value=\"2.5\"", "<ssv:Real valeu=\"2.5\""));
+        assert!(e.contains("unknown attribute `valeu` of <Real>"), "{e}");
         let e = err(&SSD.replace("<ssd:DefaultExperiment", "<ssd:Experiment"));
         assert!(
             e.contains("unknown element <Experiment> in <SystemStructureDescription>"),
