@@ -276,6 +276,9 @@ impl Model for ControllerFmu {
     }
 
     fn do_step(&mut self, _t: f64, h: f64, _log: &mut Log) -> ModelResult {
+        // A bound on the work of one call, so that an absurd step cannot hang the master
+        // (1e7 samples are about 28 h of controller time at Ts = 10 ms, a few seconds of CPU).
+        const MAX_SAMPLES_PER_STEP: f64 = 1e7;
         let Some(c) = self.controller.as_mut() else {
             return Err(ModelError::error("do_step before exit_initialization"));
         };
@@ -284,6 +287,11 @@ impl Model for ControllerFmu {
         if n < 1.0 || (h - n * ts).abs() > STEP_TOLERANCE * h {
             return Err(ModelError::error(format!(
                 "communication step h = {h} s is not a whole multiple of Ts = {ts} s"
+            )));
+        }
+        if n > MAX_SAMPLES_PER_STEP {
+            return Err(ModelError::error(format!(
+                "communication step h = {h} s is {n:e} samples of Ts = {ts} s; at most {MAX_SAMPLES_PER_STEP:e} per step"
             )));
         }
         for _ in 0..n as u64 {
@@ -311,6 +319,13 @@ mod tests {
             }
         }
         m
+    }
+
+    #[test]
+    fn an_absurd_step_is_refused_instead_of_looping() {
+        let mut m = initialised();
+        let err = m.do_step(0.0, 1e12, &mut Log::default()).unwrap_err();
+        assert!(err.message.contains("at most 1e7 per step"), "{}", err.message);
     }
 
     fn initialised() -> ControllerFmu {

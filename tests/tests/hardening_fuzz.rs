@@ -92,6 +92,7 @@ fn op() -> impl Strategy<Value = Op> {
                 1 => Just(0.0),
                 1 => Just(-0.01),
                 1 => Just(f64::NAN),
+                1 => Just(1e9),
             ]
         )
             .prop_map(|(wrong_time, h)| Op::DoStep { wrong_time, h }),
