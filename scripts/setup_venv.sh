@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Creates (idempotently) the Python environment the FMU verification needs:
-#   .venv/ with pinned fmpy, pytest and lxml from PyPI, and xmllint (Debian package libxml2-utils).
+# Creates (idempotently) the test environment: the Python environment the FMU verification needs
+#   (.venv/ with pinned fmpy, pytest and lxml from PyPI), xmllint (Debian package libxml2-utils),
+#   and valgrind (Debian package valgrind) for the memory-safety test of the Rust suite.
 # Run from anywhere; `cargo xtask test` calls it. Safe to run repeatedly: it only installs what is missing.
 set -euo pipefail
 
@@ -22,6 +23,11 @@ apt_install() {
 if ! command -v xmllint >/dev/null 2>&1; then
     echo "setup_venv: installing xmllint (libxml2-utils)"
     apt_install libxml2-utils
+fi
+
+if ! command -v valgrind >/dev/null 2>&1; then
+    echo "setup_venv: installing valgrind"
+    apt_install valgrind
 fi
 
 if [ ! -x "$venv/bin/python" ]; then

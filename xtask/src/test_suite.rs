@@ -3,9 +3,10 @@
 //! 1. `cargo fmt --all --check`
 //! 2. `cargo clippy --workspace --all-targets -- -D warnings`
 //! 3. `cargo xtask package`, then a second packaging compared byte for byte (reproducibility)
-//! 4. `cargo test --workspace` (includes the golden-file test in xtask)
-//! 5. the Python verification: `scripts/setup_venv.sh` (venv with pinned fmpy, xmllint), then
-//!    `pytest tests/python` against the packaged FMUs (fmpy validate, XSD, simulate)
+//! 4. `scripts/setup_venv.sh`: the test environment (venv with pinned fmpy, xmllint, valgrind)
+//! 5. `cargo test --workspace` (includes the golden-file test in xtask and the valgrind test)
+//! 6. the Python verification: `pytest tests/python` against the packaged FMUs (fmpy validate,
+//!    XSD, simulate, closed loop against the harness)
 
 use std::time::Instant;
 
@@ -38,12 +39,12 @@ const STEPS: &[Step] = &[
         action: check_reproducible,
     },
     Step {
-        name: "Rust tests (cargo test --workspace)",
-        action: rust_tests,
+        name: "test environment: venv, xmllint, valgrind (scripts/setup_venv.sh)",
+        action: || run("bash", &["scripts/setup_venv.sh"]),
     },
     Step {
-        name: "Python environment (scripts/setup_venv.sh)",
-        action: || run("bash", &["scripts/setup_venv.sh"]),
+        name: "Rust tests (cargo test --workspace)",
+        action: rust_tests,
     },
     Step {
         name: "FMU verification with fmpy (pytest tests/python)",
