@@ -65,6 +65,25 @@ unsafe fn with_instance<M: Model>(
     }
 }
 
+/// As [`with_instance`], after the state-table check for `function`.
+///
+/// # Safety
+/// As [`with_instance`].
+unsafe fn with_instance_in<M: Model>(
+    c: fmi2Component,
+    function: &str,
+    mask: crate::lifecycle::StateMask,
+    body: impl FnOnce(&mut Instance<M>) -> fmi2Status,
+) -> fmi2Status {
+    // SAFETY: the caller's instance contract is forwarded.
+    unsafe {
+        with_instance::<M>(c, function, |inst| match inst.enter(function, mask) {
+            Ok(()) => body(inst),
+            Err(s) => s,
+        })
+    }
+}
+
 /// A slice from a C array; `None` if the pointer is NULL while `n > 0`.
 ///
 /// # Safety
@@ -399,14 +418,7 @@ pub unsafe fn do_step<M: Model>(
 /// `c`: see [`with_instance`].
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: instance contract forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi2CancelStep", |inst| {
-            match inst.enter("fmi2CancelStep", allowed::CANCEL_STEP) {
-                Ok(()) => fmi2OK,
-                Err(s) => s,
-            }
-        })
-    }
+    unsafe { with_instance_in::<M>(c, "fmi2CancelStep", allowed::CANCEL_STEP, |_| fmi2OK) }
 }
 
 macro_rules! status_getter {
@@ -450,10 +462,7 @@ status_getter!(get_boolean_status, "fmi2GetBooleanStatus", fmi2Boolean,
 pub unsafe fn status_of_unavailable_type<M: Model>(c: fmi2Component, function: &'static str) -> fmi2Status {
     // SAFETY: instance contract forwarded.
     unsafe {
-        with_instance::<M>(c, function, |inst| {
-            if let Err(s) = inst.enter(function, allowed::GET_STATUS) {
-                return s;
-            }
+        with_instance_in::<M>(c, function, allowed::GET_STATUS, |inst| {
             inst.logger.log(
                 fmi2Discard,
                 "logStatusDiscard",
@@ -492,16 +501,32 @@ unsafe fn state_box<'a, M: Model>(state: fmi2FMUstate) -> Option<&'a mut StateBo
     (b.tag == STATE_TAG).then_some(b)
 }
 
+/// The FMU state behind `state`, or `fmi2Error` with a message naming `function`.
+///
+/// # Safety
+/// As [`state_box`].
+unsafe fn our_state<'a, M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    state: fmi2FMUstate,
+) -> Result<&'a mut StateBox<M>, fmi2Status> {
+    // SAFETY: the caller's state contract is forwarded.
+    match unsafe { state_box::<M>(state) } {
+        Some(b) => Ok(b),
+        None => Err(inst.fail(
+            fmi2Error,
+            &format!("{function}: FMUstate is NULL or not an FMU state of this FMU"),
+        )),
+    }
+}
+
 /// # Safety
 /// `c`: see [`with_instance`]; `state` NULL or valid for a read and a write.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2GetFMUstate";
     // SAFETY: instance and pointer contracts forwarded.
     unsafe {
-        with_instance::<M>(c, F, |inst| {
-            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
-                return s;
-            }
+        with_instance_in::<M>(c, F, allowed::FMU_STATE, |inst| {
             if state.is_null() {
                 return null_argument(inst, F, "FMUstate", 1);
             }
@@ -529,19 +554,13 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
     const F: &str = "fmi2SetFMUstate";
     // SAFETY: instance and pointer contracts forwarded.
     unsafe {
-        with_instance::<M>(c, F, |inst| {
-            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
-                return s;
-            }
-            match state_box::<M>(state) {
-                Some(b) => {
+        with_instance_in::<M>(c, F, allowed::FMU_STATE, |inst| {
+            match our_state::<M>(inst, F, state) {
+                Ok(b) => {
                     inst.restore(&b.snapshot);
                     fmi2OK
                 }
-                None => inst.fail(
-                    fmi2Error,
-                    &format!("{F}: FMUstate is NULL or not an FMU state of this FMU"),
-                ),
+                Err(s) => s,
             }
         })
     }
@@ -553,10 +572,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
     const F: &str = "fmi2FreeFMUstate";
     // SAFETY: instance and pointer contracts forwarded.
     unsafe {
-        with_instance::<M>(c, F, |inst| {
-            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
-                return s;
-            }
+        with_instance_in::<M>(c, F, allowed::FMU_STATE, |inst| {
             if state.is_null() {
                 return null_argument(inst, F, "FMUstate", 1);
             }
@@ -589,18 +605,13 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     const F: &str = "fmi2SerializedFMUstateSize";
     // SAFETY: instance and pointer contracts forwarded.
     unsafe {
-        with_instance::<M>(c, F, |inst| {
-            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
-                return s;
-            }
+        with_instance_in::<M>(c, F, allowed::FMU_STATE, |inst| {
             if size.is_null() {
                 return null_argument(inst, F, "size", 1);
             }
-            let Some(b) = state_box::<M>(state) else {
-                return inst.fail(
-                    fmi2Error,
-                    &format!("{F}: FMUstate is NULL or not an FMU state of this FMU"),
-                );
+            let b = match our_state::<M>(inst, F, state) {
+                Ok(b) => b,
+                Err(s) => return s,
             };
             match inst.serialize_state(&b.snapshot) {
                 Ok(bytes) => {
@@ -624,15 +635,10 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     const F: &str = "fmi2SerializeFMUstate";
     // SAFETY: instance and pointer contracts forwarded.
     unsafe {
-        with_instance::<M>(c, F, |inst| {
-            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
-                return s;
-            }
-            let Some(b) = state_box::<M>(state) else {
-                return inst.fail(
-                    fmi2Error,
-                    &format!("{F}: FMUstate is NULL or not an FMU state of this FMU"),
-                );
+        with_instance_in::<M>(c, F, allowed::FMU_STATE, |inst| {
+            let b = match our_state::<M>(inst, F, state) {
+                Ok(b) => b,
+                Err(s) => return s,
             };
             let data = match inst.serialize_state(&b.snapshot) {
                 Ok(d) => d,
@@ -663,10 +669,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     const F: &str = "fmi2DeSerializeFMUstate";
     // SAFETY: instance and pointer contracts forwarded.
     unsafe {
-        with_instance::<M>(c, F, |inst| {
-            if let Err(s) = inst.enter(F, allowed::FMU_STATE) {
-                return s;
-            }
+        with_instance_in::<M>(c, F, allowed::FMU_STATE, |inst| {
             if state.is_null() {
                 return null_argument(inst, F, "FMUstate", 1);
             }
