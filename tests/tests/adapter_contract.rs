@@ -206,10 +206,10 @@ fmi2::export_fmu!(TestModel);
 
 // ---------------------------------------------------------------- helpers
 
-/// One instance with its log book; freed on drop.
+/// One instance with its log book (the logger's environment, so it lives as long as the
+/// instance); freed on drop.
 struct Fixture {
     book: Box<LogBook>,
-    _callbacks: Box<fmi2CallbackFunctions>,
     c: fmi2Component,
 }
 
@@ -220,8 +220,8 @@ fn try_instantiate(guid_given: &str, fmu_type: fmi2Type) -> (Box<LogBook>, fmi2C
     let name = CString::new("inst").unwrap();
     let g = CString::new(guid_given).unwrap();
     let res = CString::new("file:///tmp/resources").unwrap();
-    // SAFETY: valid C strings and callbacks for the call; a successful instance would outlive
-    // `callbacks` only by copy (the adapter copies the struct).
+    // SAFETY: valid C strings and callbacks for the call; the adapter copies the callbacks struct,
+    // and the book it points at is returned to the caller, who keeps it beside the instance.
     let c = unsafe {
         fmi2Instantiate(
             name.as_ptr(),
@@ -238,29 +238,9 @@ fn try_instantiate(guid_given: &str, fmu_type: fmi2Type) -> (Box<LogBook>, fmi2C
 
 impl Fixture {
     fn new() -> Self {
-        let book = Box::new(LogBook::default());
-        let callbacks = Box::new(book.callbacks());
-        let name = CString::new("inst").unwrap();
-        let g = CString::new(fmu_guid()).unwrap();
-        let res = CString::new("file:///tmp/resources").unwrap();
-        // SAFETY: valid C strings; callbacks and book live as long as the fixture.
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                g.as_ptr(),
-                res.as_ptr(),
-                &*callbacks,
-                0,
-                0,
-            )
-        };
+        let (book, c) = try_instantiate(fmu_guid(), fmi2CoSimulation);
         assert!(!c.is_null(), "instantiate failed: {:?}", book.lines());
-        Self {
-            book,
-            _callbacks: callbacks,
-            c,
-        }
+        Self { book, c }
     }
 
     fn initialised() -> Self {
