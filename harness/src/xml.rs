@@ -114,6 +114,15 @@ impl<'input> XmlFile<'input> {
             .expect("attribute checked present above"))
     }
 
+    /// An optional xs:double attribute; the error points at its value.
+    pub fn opt_double(&self, node: Node<'_, '_>, name: &str) -> Result<Option<f64>, XmlError> {
+        node.attribute(name)
+            .map(|s| {
+                parse_double(s).map_err(|e| self.attr_error(node, name, format!("attribute `{name}`: {e}")))
+            })
+            .transpose()
+    }
+
     /// An error pointing at the value of attribute `name` of `node` (or at the node if absent).
     pub fn attr_error(&self, node: Node<'_, '_>, name: &str, message: impl Into<String>) -> XmlError {
         match node.attribute_node(name) {

@@ -245,10 +245,10 @@ impl ModelDescription {
         let default_experiment = match child(root, "DefaultExperiment") {
             None => None,
             Some(de) => Some(DefaultExperiment {
-                start_time: opt_double(&x, de, "startTime")?,
-                stop_time: opt_double(&x, de, "stopTime")?,
-                tolerance: opt_double(&x, de, "tolerance")?,
-                step_size: opt_double(&x, de, "stepSize")?,
+                start_time: x.opt_double(de, "startTime")?,
+                stop_time: x.opt_double(de, "stopTime")?,
+                tolerance: x.opt_double(de, "tolerance")?,
+                step_size: x.opt_double(de, "stepSize")?,
             }),
         };
 
@@ -287,15 +287,6 @@ impl ModelDescription {
             .collect();
         out.truncate(8);
         out
-    }
-}
-
-fn opt_double(x: &XmlFile<'_>, node: Node<'_, '_>, name: &str) -> Result<Option<f64>, XmlError> {
-    match node.attribute(name) {
-        None => Ok(None),
-        Some(s) => parse_double(s)
-            .map(Some)
-            .map_err(|e| x.attr_error(node, name, format!("attribute `{name}`: {e}"))),
     }
 }
 

@@ -332,8 +332,8 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
     if let Some(de) = child(root, "DefaultExperiment") {
         only_known_children(&x, de, allowed::DEFAULT_EXPERIMENT)?;
         only_known_attributes(&x, de, attributes::DEFAULT_EXPERIMENT)?;
-        default_experiment.start_time = opt_double(&x, de, "startTime")?;
-        default_experiment.stop_time = opt_double(&x, de, "stopTime")?;
+        default_experiment.start_time = x.opt_double(de, "startTime")?;
+        default_experiment.stop_time = x.opt_double(de, "stopTime")?;
         for (name, v) in [
             ("startTime", default_experiment.start_time),
             ("stopTime", default_experiment.stop_time),
@@ -359,8 +359,8 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
     // Vendor step annotations: the OSP one in the DefaultExperiment, the OMSimulator one on the system.
     for n in x.doc.descendants().filter(Node::is_element) {
         let (step, attr) = match n.tag_name().name() {
-            "FixedStepAlgorithm" => (opt_double(&x, n, "baseStepSize")?, "baseStepSize"),
-            "FixedStepMaster" => (opt_double(&x, n, "stepSize")?, "stepSize"),
+            "FixedStepAlgorithm" => (x.opt_double(n, "baseStepSize")?, "baseStepSize"),
+            "FixedStepMaster" => (x.opt_double(n, "stepSize")?, "stepSize"),
             _ => (None, ""),
         };
         if let Some(h) = step.filter(|h| !(*h > 0.0 && h.is_finite())) {
@@ -386,15 +386,6 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
         default_experiment,
         _unpacked: None,
     })
-}
-
-fn opt_double(x: &XmlFile<'_>, n: Node<'_, '_>, name: &str) -> Result<Option<f64>, XmlError> {
-    match n.attribute(name) {
-        None => Ok(None),
-        Some(s) => parse_double(s)
-            .map(Some)
-            .map_err(|e| x.attr_error(n, name, format!("attribute `{name}`: {e}"))),
-    }
 }
 
 fn parse_component(x: &XmlFile<'_>, e: Node<'_, '_>, base: &Path) -> Result<Component> {
