@@ -194,20 +194,18 @@ impl ModelDescription {
         let enumerations = parse_enumerations(&x, root)?;
 
         let mut variables = Vec::new();
+        let mut by_name = HashMap::new();
         if let Some(mv) = child(root, "ModelVariables") {
             for sv in children(mv, "ScalarVariable") {
-                variables.push(parse_variable(&x, sv)?);
-            }
-        }
-        let mut by_name = HashMap::new();
-        for (i, v) in variables.iter().enumerate() {
-            if by_name.insert(v.name.clone(), i).is_some() {
-                return Err(XmlError {
-                    file: x.file.clone(),
-                    line: 0,
-                    column: 0,
-                    message: format!("variable name \"{}\" is declared twice", v.name),
-                });
+                let v = parse_variable(&x, sv)?;
+                if by_name.insert(v.name.clone(), variables.len()).is_some() {
+                    return Err(x.attr_error(
+                        sv,
+                        "name",
+                        format!("variable name \"{}\" is declared twice", v.name),
+                    ));
+                }
+                variables.push(v);
             }
         }
 
@@ -494,6 +492,18 @@ mod tests {
             e.message.contains("valueReference") && e.message.contains("three"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_variable_declared_twice_points_at_the_second_declaration() {
+        let text = SAMPLE.replace(
+            "name=\"k\" valueReference=\"3\"",
+            "name=\"u\" valueReference=\"3\"",
+        );
+        let e = ModelDescription::parse(Path::new("md.xml"), &text).unwrap_err();
+        assert_eq!(e.line, 12, "{e}");
+        assert!(e.to_string().starts_with("md.xml:12:"), "{e}");
+        assert!(e.message.contains("variable name \"u\" is declared twice"), "{e}");
     }
 
     #[test]
