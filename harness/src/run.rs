@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use crate::algorithm::Direction;
-use crate::fmu::{Causality, Instance, Value, VarType};
+use crate::fmu::{Causality, FmiCallError, Instance, Value, VarType};
 use crate::plan::Plan;
 use crate::recorder::CsvRecorder;
 
@@ -185,35 +185,32 @@ pub fn execute_with(plan: &Plan, out: &Path, logging: bool, keep_samples: bool) 
         time: Vec::with_capacity(plan.n_steps as usize + 1),
         columns: vec![Vec::with_capacity(plan.n_steps as usize + 1); plan.columns.len()],
     });
-    let mut insts = initialise(plan, logging)?;
+    let mut stepper = Stepper::with_logging(plan, logging)?;
     let mut rec = CsvRecorder::create(out, &plan.columns)?;
-    let mut b = buffers(plan);
     let mut steps_done = 0;
     let result = (|| -> Result<()> {
         for k in 0..=plan.n_steps {
-            let t = plan.start_time + k as f64 * plan.step;
-            communicate(plan, &mut insts, &mut b, t)?;
-            rec.write_row(t, &b.row)?;
+            // The row is written before the step, so a failing fmi2DoStep leaves it on disk.
+            let t = stepper.communicate(k)?;
+            rec.write_row(t, stepper.row())?;
             if let Some(s) = samples.as_mut() {
                 s.time.push(t);
-                for (c, v) in s.columns.iter_mut().zip(&b.row) {
+                for (c, v) in s.columns.iter_mut().zip(stepper.row()) {
                     c.push(*v);
                 }
             }
             if k == plan.n_steps {
                 break;
             }
-            for inst in insts.iter_mut() {
-                inst.do_step(t, plan.step)?;
-            }
+            stepper.do_steps(t)?;
             steps_done = k + 1;
         }
-        for inst in insts.iter_mut() {
+        for inst in stepper.instances.iter_mut() {
             inst.terminate()?;
         }
         Ok(())
     })();
-    drop(insts);
+    drop(stepper);
     match result {
         Ok(()) => Ok(RunReport {
             csv: rec.finish()?,
@@ -235,7 +232,8 @@ pub fn execute_with(plan: &Plan, out: &Path, logging: bool, keep_samples: bool) 
     }
 }
 
-/// The master's loop state, for callers that drive the steps themselves (benchmarks, tools).
+/// The master's loop state: [`execute_with`] drives it, and so can other callers (benchmarks,
+/// tools).
 pub struct Stepper<'p> {
     plan: &'p Plan,
     instances: Vec<Instance>,
@@ -245,9 +243,13 @@ pub struct Stepper<'p> {
 impl<'p> Stepper<'p> {
     /// Instantiate and initialise the plan's instances.
     pub fn new(plan: &'p Plan) -> Result<Self> {
+        Self::with_logging(plan, false)
+    }
+
+    fn with_logging(plan: &'p Plan, logging: bool) -> Result<Self> {
         Ok(Self {
             plan,
-            instances: initialise(plan, false)?,
+            instances: initialise(plan, logging)?,
             buffers: buffers(plan),
         })
     }
@@ -256,12 +258,26 @@ impl<'p> Stepper<'p> {
     /// (see [`Self::row`]), and unless k is the last point step every instance to t_{k+1}.
     #[inline]
     pub fn step(&mut self, k: u64) -> Result<()> {
+        let t = self.communicate(k)?;
+        if k < self.plan.n_steps {
+            self.do_steps(t)?;
+        }
+        Ok(())
+    }
+
+    /// The exchanges and recording at communication point k; returns t_k = t0 + k·h.
+    #[inline]
+    fn communicate(&mut self, k: u64) -> Result<f64> {
         let t = self.plan.start_time + k as f64 * self.plan.step;
         communicate(self.plan, &mut self.instances, &mut self.buffers, t)?;
-        if k < self.plan.n_steps {
-            for inst in self.instances.iter_mut() {
-                inst.do_step(t, self.plan.step)?;
-            }
+        Ok(t)
+    }
+
+    /// fmi2DoStep(t, h) on every instance.
+    #[inline]
+    fn do_steps(&mut self, t: f64) -> Result<(), FmiCallError> {
+        for inst in self.instances.iter_mut() {
+            inst.do_step(t, self.plan.step)?;
         }
         Ok(())
     }
