@@ -5,24 +5,15 @@
 //! The FMUs are looked for in `$HARNESS_FMU_DIR` or `$EHRA_FMU_DIR`, else `<repo>/target/fmu/` (the test command
 //! packages first). If they are absent the tests fail with a message saying so.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn fmu_dir() -> PathBuf {
-    let dir = std::env::var_os("HARNESS_FMU_DIR")
-        .or_else(|| std::env::var_os("EHRA_FMU_DIR"))
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
-    for f in ["ehra_plant.fmu", "ehra_controller.fmu"] {
-        assert!(
-            dir.join(f).is_file(),
-            "{} is missing: run `cargo xtask package` first (or set EHRA_FMU_DIR)",
-            dir.join(f).display()
-        );
-    }
-    dir
-}
+use common::fmu_dir;
 
+/// Run the binary in `cwd` (with the caller's TMPDIR: `info` runs in the source tree, where
+/// [`common::harness`] would leave its temp directory).
 fn harness(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_harness"))
         .args(args)
@@ -35,71 +26,35 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// A closed-loop .ssd in `dir` using the given plant FMU and the packaged controller.
-fn write_ssd(dir: &Path, plant: &Path, controller: &Path) -> PathBuf {
-    write_ssd_with(dir, plant, controller, &[])
-}
-
-fn write_ssd_with(
-    dir: &Path,
-    plant: &Path,
-    controller: &Path,
-    extra: &[(&str, &str, &str, &str)],
-) -> PathBuf {
-    let conns: String = [
-        ("plant", "theta_meas", "controller", "theta_meas"),
-        ("plant", "p1_meas", "controller", "p1_meas"),
-        ("plant", "p2_meas", "controller", "p2_meas"),
-        ("controller", "pump_speed_cmd", "plant", "pump_speed_cmd"),
-    ]
-    .iter()
-    .chain(extra)
-    .map(|(a, b, c, d)| {
-        format!(
-            r#"<ssd:Connection startElement="{a}" startConnector="{b}" endElement="{c}" endConnector="{d}"/>"#
-        )
-    })
-    .collect();
-    let text = format!(
-        r#"<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
-    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="loop">
-  <ssd:System name="loop">
-    <ssd:Elements>
-      <ssd:Component name="plant" source="{}" implementation="CoSimulation"/>
-      <ssd:Component name="controller" source="{}" implementation="CoSimulation"/>
-    </ssd:Elements>
-    <ssd:Connections>{conns}</ssd:Connections>
-  </ssd:System>
-  <ssd:DefaultExperiment startTime="0" stopTime="2"/>
-</ssd:SystemStructureDescription>"#,
-        plant.display(),
-        controller.display()
+/// A fresh directory holding `loop.ssd`: the packaged plant and controller in the closed loop,
+/// plus the `extra` connections.
+fn packaged_loop(extra: &[(&str, &str, &str, &str)]) -> (tempfile::TempDir, PathBuf) {
+    let fmus = fmu_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = (fmus.join("ehra_plant.fmu"), fmus.join("ehra_controller.fmu"));
+    let connections: Vec<_> = common::LOOP_CONNECTIONS.iter().chain(extra).copied().collect();
+    let ssd = common::write_ssd(
+        dir.path(),
+        "loop.ssd",
+        &[("plant", &plant), ("controller", &controller)],
+        &connections,
     );
-    let p = dir.join("loop.ssd");
-    std::fs::write(&p, text).unwrap();
-    p
+    (dir, ssd)
 }
 
+/// A scenario of 2 s in steps of 10 ms with seed 1; `extra` follows (line 6 on).
 fn write_scenario(dir: &Path, name: &str, system: &Path, extra: &str) -> PathBuf {
-    let text = format!(
-        "description = \"test\"\nsystem = \"{}\"\nstop_time = 2.0\nstep = 0.01\nseed = 1\n{extra}\n",
-        system.display()
-    );
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
+    common::write_scenario(
+        dir,
+        name,
+        system,
+        &format!("stop_time = 2.0\nstep = 0.01\nseed = 1\n{extra}"),
+    )
 }
 
 #[test]
 fn a_good_run_writes_the_fmpy_layout_and_is_reproducible() {
-    let fmus = fmu_dir();
-    let dir = tempfile::tempdir().unwrap();
-    let ssd = write_ssd(
-        dir.path(),
-        &fmus.join("ehra_plant.fmu"),
-        &fmus.join("ehra_controller.fmu"),
-    );
+    let (dir, ssd) = packaged_loop(&[]);
     let sc = write_scenario(
         dir.path(),
         "ok.toml",
@@ -140,13 +95,7 @@ fn a_good_run_writes_the_fmpy_layout_and_is_reproducible() {
 
 #[test]
 fn bad_scenarios_give_file_line_and_key() {
-    let fmus = fmu_dir();
-    let dir = tempfile::tempdir().unwrap();
-    let ssd = write_ssd(
-        dir.path(),
-        &fmus.join("ehra_plant.fmu"),
-        &fmus.join("ehra_controller.fmu"),
-    );
+    let (dir, ssd) = packaged_loop(&[]);
     let cases = [
         (
             "unknown_var.toml",
@@ -242,13 +191,7 @@ fn bad_scenarios_give_file_line_and_key() {
 
 #[test]
 fn a_run_failing_midway_names_the_call_and_leaves_an_incomplete_csv() {
-    let fmus = fmu_dir();
-    let dir = tempfile::tempdir().unwrap();
-    let ssd = write_ssd(
-        dir.path(),
-        &fmus.join("ehra_plant.fmu"),
-        &fmus.join("ehra_controller.fmu"),
-    );
+    let (dir, ssd) = packaged_loop(&[]);
     // A communication step that is not a whole multiple of the controller's Ts = 10 ms.
     let sc = write_scenario(dir.path(), "bad_step.toml", &ssd, "").to_path_buf();
     let text = std::fs::read_to_string(&sc)
@@ -331,13 +274,7 @@ fn the_closed_loop_ssp_is_byte_reproducible_and_reads_back() {
 #[test]
 fn the_stepping_order_of_the_packaged_fmus_is_the_spec_protocol() {
     use harness::algorithm::Direction::{Get, Set};
-    let fmus = fmu_dir();
-    let dir = tempfile::tempdir().unwrap();
-    let ssd = write_ssd(
-        dir.path(),
-        &fmus.join("ehra_plant.fmu"),
-        &fmus.join("ehra_controller.fmu"),
-    );
+    let (dir, ssd) = packaged_loop(&[]);
     let sc = write_scenario(dir.path(), "s.toml", &ssd, "");
     let sc = harness::scenario::ScenarioFile::load(&sc).unwrap();
     let system = harness::system::LoadedSystem::load(&ssd).unwrap();
@@ -366,15 +303,8 @@ fn the_stepping_order_of_the_packaged_fmus_is_the_spec_protocol() {
 
 #[test]
 fn an_algebraic_loop_through_the_real_fmus_is_reported_with_its_variables() {
-    let fmus = fmu_dir();
-    let dir = tempfile::tempdir().unwrap();
     // zeta4 depends on the plant's pump input, the pump command on the external reference.
-    let ssd = write_ssd_with(
-        dir.path(),
-        &fmus.join("ehra_plant.fmu"),
-        &fmus.join("ehra_controller.fmu"),
-        &[("plant", "zeta4", "controller", "theta_ref_ext")],
-    );
+    let (dir, ssd) = packaged_loop(&[("plant", "zeta4", "controller", "theta_ref_ext")]);
     let sc = write_scenario(dir.path(), "s.toml", &ssd, "");
     let o = harness(&["run", sc.to_str().unwrap(), "-o", "x.csv"], dir.path());
     let err = stderr(&o);
@@ -393,13 +323,7 @@ fn an_algebraic_loop_through_the_real_fmus_is_reported_with_its_variables() {
 
 #[test]
 fn an_initialisation_error_names_the_call_and_frees_cleanly() {
-    let fmus = fmu_dir();
-    let dir = tempfile::tempdir().unwrap();
-    let ssd = write_ssd(
-        dir.path(),
-        &fmus.join("ehra_plant.fmu"),
-        &fmus.join("ehra_controller.fmu"),
-    );
+    let (dir, ssd) = packaged_loop(&[]);
     let sc = write_scenario(dir.path(), "s.toml", &ssd, "");
     let o = harness(&["run", sc.to_str().unwrap(), "--set", "plant.J=-1"], dir.path());
     let err = stderr(&o);
