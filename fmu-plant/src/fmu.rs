@@ -8,7 +8,12 @@
 //! step returns `fmi2Discard` with the reason. Outputs are computed on demand from the state and
 //! the inputs as currently set, so `zeta4` and `load_torque` reflect inputs set since the last
 //! step, and reading twice gives the same values. Before initialisation, outputs are those of
-//! the start-value state (static equilibrium, noise-free quantised measurements).
+//! the start-value state (static equilibrium, noise-free quantised measurements). A master reads
+//! the outputs one value reference at a time, so the computed set is cached until the next set,
+//! step or initialisation (derived data, not serialised): reading all thirteen costs one
+//! evaluation of ζ4 and the valve flows, not thirteen.
+
+use std::cell::Cell;
 
 use fmi2::{Log, Model, ModelError, ModelResult};
 use model_description::ModelInfo;
@@ -26,6 +31,9 @@ pub struct PlantFmu {
     start_time: f64,
     /// `None` until `exit_initialization` succeeds.
     plant: Option<Plant>,
+    /// The outputs for the current state and inputs; emptied by every `&mut self` call.
+    #[serde(skip)]
+    cache: Cell<Option<PlantOutputs>>,
 }
 
 /// The Real parameter behind a value reference.
@@ -80,40 +88,25 @@ fn integer_param(p: &mut PlantParams, vr: u32) -> Option<&mut i32> {
     })
 }
 
-/// Value references of the outputs.
-const OUTPUTS: [u32; 13] = [
-    vr::THETA_MEAS,
-    vr::P1_MEAS,
-    vr::P2_MEAS,
-    vr::THETA,
-    vr::OMEGA,
-    vr::P1,
-    vr::P2,
-    vr::LOAD_TORQUE,
-    vr::ZETA4,
-    vr::Q_CHECK1,
-    vr::Q_CHECK2,
-    vr::Q_RELIEF1,
-    vr::Q_RELIEF2,
-];
-
-fn output(o: &PlantOutputs, vr: u32) -> Option<f64> {
-    Some(match vr {
-        vr::THETA_MEAS => o.theta_meas,
-        vr::P1_MEAS => o.p1_meas,
-        vr::P2_MEAS => o.p2_meas,
-        vr::THETA => o.theta,
-        vr::OMEGA => o.omega,
-        vr::P1 => o.p1,
-        vr::P2 => o.p2,
-        vr::LOAD_TORQUE => o.load_torque,
-        vr::ZETA4 => o.zeta4,
-        vr::Q_CHECK1 => o.q_check1,
-        vr::Q_CHECK2 => o.q_check2,
-        vr::Q_RELIEF1 => o.q_relief1,
-        vr::Q_RELIEF2 => o.q_relief2,
+/// The field of [`PlantOutputs`] behind an output's value reference.
+fn output_field(vr: u32) -> Option<fn(&PlantOutputs) -> f64> {
+    let field: fn(&PlantOutputs) -> f64 = match vr {
+        vr::THETA_MEAS => |o| o.theta_meas,
+        vr::P1_MEAS => |o| o.p1_meas,
+        vr::P2_MEAS => |o| o.p2_meas,
+        vr::THETA => |o| o.theta,
+        vr::OMEGA => |o| o.omega,
+        vr::P1 => |o| o.p1,
+        vr::P2 => |o| o.p2,
+        vr::LOAD_TORQUE => |o| o.load_torque,
+        vr::ZETA4 => |o| o.zeta4,
+        vr::Q_CHECK1 => |o| o.q_check1,
+        vr::Q_CHECK2 => |o| o.q_check2,
+        vr::Q_RELIEF1 => |o| o.q_relief1,
+        vr::Q_RELIEF2 => |o| o.q_relief2,
         _ => return None,
-    })
+    };
+    Some(field)
 }
 
 fn name_of(vr: u32) -> &'static str {
@@ -138,11 +131,16 @@ impl PlantFmu {
     }
 
     fn outputs(&self) -> ModelResult<PlantOutputs> {
-        match &self.plant {
-            Some(plant) => Ok(plant.outputs()),
-            None => Plant::start_outputs(&self.params, self.pump_speed_cmd, self.payload_force)
-                .map_err(ModelError::error),
+        if let Some(out) = self.cache.get() {
+            return Ok(out);
         }
+        let out = match &self.plant {
+            Some(plant) => plant.outputs(),
+            None => Plant::start_outputs(&self.params, self.pump_speed_cmd, self.payload_force)
+                .map_err(ModelError::error)?,
+        };
+        self.cache.set(Some(out));
+        Ok(out)
     }
 
     fn check_not_initialised(&self, vr: u32) -> ModelResult {
@@ -169,6 +167,7 @@ impl Model for PlantFmu {
             payload_force: 0.0,
             start_time: 0.0,
             plant: None,
+            cache: Cell::new(None),
         }
     }
 
@@ -178,17 +177,18 @@ impl Model for PlantFmu {
             vr::PAYLOAD_FORCE => return Ok(self.payload_force),
             _ => {}
         }
+        if let Some(field) = output_field(vr) {
+            return Ok(field(&self.outputs()?));
+        }
+        // `real_param` serves set and get: read through it on a copy.
         let mut params = self.params.clone();
-        if let Some(value) = real_param(&mut params, vr) {
-            return Ok(*value);
-        }
-        if OUTPUTS.contains(&vr) {
-            return output(&self.outputs()?, vr).ok_or_else(|| unknown("Real", vr));
-        }
-        Err(unknown("Real", vr))
+        real_param(&mut params, vr)
+            .map(|v| *v)
+            .ok_or_else(|| unknown("Real", vr))
     }
 
     fn set_real(&mut self, vr: u32, value: f64) -> ModelResult {
+        self.cache.set(None);
         match vr {
             vr::PUMP_SPEED_CMD | vr::PAYLOAD_FORCE => {
                 if !value.is_finite() {
@@ -228,6 +228,7 @@ impl Model for PlantFmu {
     }
 
     fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult {
+        self.cache.set(None);
         self.check_not_initialised(vr)?;
         let slot = integer_param(&mut self.params, vr).ok_or_else(|| unknown("Integer", vr))?;
         *slot = value;
@@ -242,6 +243,7 @@ impl Model for PlantFmu {
     }
 
     fn set_boolean(&mut self, vr: u32, value: bool) -> ModelResult {
+        self.cache.set(None);
         self.check_not_initialised(vr)?;
         match vr {
             vr::PAYLOAD_INERTIA => {
@@ -258,11 +260,13 @@ impl Model for PlantFmu {
         _stop_time: Option<f64>,
         _tolerance: Option<f64>,
     ) -> ModelResult {
+        self.cache.set(None);
         self.start_time = start_time;
         Ok(())
     }
 
     fn exit_initialization(&mut self, log: &mut Log) -> ModelResult {
+        self.cache.set(None);
         let mut plant = Plant::new(self.params.clone(), self.payload_force).map_err(ModelError::error)?;
         plant.set_pump_speed_cmd(self.pump_speed_cmd);
         plant.set_start_time(self.start_time);
@@ -277,6 +281,7 @@ impl Model for PlantFmu {
     }
 
     fn do_step(&mut self, t: f64, h: f64, _log: &mut Log) -> ModelResult {
+        self.cache.set(None);
         let plant = self
             .plant
             .as_mut()

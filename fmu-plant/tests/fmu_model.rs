@@ -260,3 +260,39 @@ fn serialised_state_continues_bit_for_bit_noise_included() {
     // The noise is really there (so the check covers the generator state).
     assert!(original.windows(2).any(|w| w[0][1] != w[1][1]));
 }
+
+/// The FMU caches its outputs between calls: every kind of change must show in the next read.
+#[test]
+fn outputs_read_before_a_change_do_not_hide_it() {
+    let mut m = fresh();
+    let read = |m: &PlantFmu, vr: u32, what: &str, previous: &mut f64| {
+        let now = m.get_real(vr).unwrap();
+        assert_ne!(now, *previous, "{what} did not reach the outputs");
+        *previous = now;
+    };
+    let mut p1 = m.get_real(vr::P1).unwrap();
+    m.set_real(vr::PAYLOAD_FORCE, 100.0).unwrap();
+    read(&m, vr::P1, "an input before initialisation", &mut p1);
+    m.set_real(vr::D_R, 2.0 * PlantParams::default().d_r).unwrap();
+    read(&m, vr::P1, "a Real parameter", &mut p1);
+    let mut zeta4 = m.get_real(vr::ZETA4).unwrap();
+    m.set_boolean(vr::PAYLOAD_INERTIA, true).unwrap();
+    read(&m, vr::ZETA4, "a Boolean parameter", &mut zeta4);
+    m.set_real(vr::THETA0, 0.3001).unwrap();
+    let mut theta_meas = m.get_real(vr::THETA_MEAS).unwrap();
+    m.set_integer(vr::ENC_COUNTS, 100).unwrap();
+    read(&m, vr::THETA_MEAS, "an Integer parameter", &mut theta_meas);
+    m.set_real(vr::SIGMA_P, 1e5).unwrap();
+    let mut p1_meas = m.get_real(vr::P1_MEAS).unwrap();
+    m.exit_initialization(&mut Log::default()).unwrap();
+    read(&m, vr::P1_MEAS, "the first (noisy) sample", &mut p1_meas);
+    m.set_real(vr::PUMP_SPEED_CMD, 100.0).unwrap();
+    read(&m, vr::ZETA4, "an input after initialisation", &mut zeta4);
+    let mut theta = m.get_real(vr::THETA).unwrap();
+    m.do_step(0.0, 0.01, &mut Log::default()).unwrap();
+    read(&m, vr::THETA, "a step", &mut theta);
+    // A refused input leaves the outputs as they were.
+    let before = m.get_real(vr::ZETA4).unwrap();
+    m.set_real(vr::PUMP_SPEED_CMD, f64::NAN).unwrap_err();
+    assert_eq!(m.get_real(vr::ZETA4).unwrap(), before);
+}
