@@ -105,6 +105,16 @@ fn assert_partial_results(dir: &Path, what: &str) {
     }
 }
 
+/// Run with fault `kind` and check what every fault must give (module doc): exit code 1, `needles`
+/// on stderr, the partial results, a clean temp dir.
+fn assert_fault_fails_cleanly(kind: i32, what: &str, needles: &[&str]) {
+    let (run, dir) = run_fault(kind);
+    run.assert_failed_cleanly(what);
+    run.assert_stderr_has(what, needles);
+    assert_partial_results(dir.path(), what);
+    run.assert_temp_clean(what);
+}
+
 #[test]
 fn without_a_fault_the_run_completes() {
     let (run, dir) = run_fault(fault_fmu::kind::NONE);
@@ -117,9 +127,8 @@ fn without_a_fault_the_run_completes() {
 
 #[test]
 fn an_fmu_returning_fmi2error_mid_run() {
-    let (run, dir) = run_fault(fault_fmu::kind::ERROR);
-    run.assert_failed_cleanly("error");
-    run.assert_stderr_has(
+    assert_fault_fails_cleanly(
+        fault_fmu::kind::ERROR,
         "error",
         &[
             "fmi2DoStep on instance \"faulty\" at t = 0.5 s returned fmi2Error (FMU fault.fmu); \
@@ -127,15 +136,12 @@ fn an_fmu_returning_fmi2error_mid_run() {
             "the run stopped after 50 steps; what it computed is in out.incomplete.csv",
         ],
     );
-    assert_partial_results(dir.path(), "error");
-    run.assert_temp_clean("error");
 }
 
 #[test]
 fn an_fmu_returning_fmi2discard_mid_run() {
-    let (run, dir) = run_fault(fault_fmu::kind::DISCARD);
-    run.assert_failed_cleanly("discard");
-    run.assert_stderr_has(
+    assert_fault_fails_cleanly(
+        fault_fmu::kind::DISCARD,
         "discard",
         &[
             "fmi2DoStep on instance \"faulty\" at t = 0.5 s returned fmi2Discard (FMU fault.fmu); \
@@ -143,15 +149,12 @@ fn an_fmu_returning_fmi2discard_mid_run() {
             "out.incomplete.csv",
         ],
     );
-    assert_partial_results(dir.path(), "discard");
-    run.assert_temp_clean("discard");
 }
 
 #[test]
 fn an_fmu_panicking_in_its_model_code_mid_run() {
-    let (run, dir) = run_fault(fault_fmu::kind::PANIC);
-    run.assert_failed_cleanly("panic");
-    run.assert_stderr_has(
+    assert_fault_fails_cleanly(
+        fault_fmu::kind::PANIC,
         "panic",
         &[
             "fmi2DoStep on instance \"faulty\" at t = 0.5 s returned fmi2Error (FMU fault.fmu); \
@@ -159,15 +162,12 @@ fn an_fmu_panicking_in_its_model_code_mid_run() {
             "out.incomplete.csv",
         ],
     );
-    assert_partial_results(dir.path(), "panic");
-    run.assert_temp_clean("panic");
 }
 
 #[test]
 fn percent_conversions_in_fmu_messages_reach_the_user_literally() {
-    let (run, dir) = run_fault(fault_fmu::kind::PERCENT_MESSAGE);
-    run.assert_failed_cleanly("percent");
-    run.assert_stderr_has(
+    assert_fault_fails_cleanly(
+        fault_fmu::kind::PERCENT_MESSAGE,
         "percent",
         &[
             // The warning (always shown) and the error, both verbatim.
@@ -176,8 +176,6 @@ fn percent_conversions_in_fmu_messages_reach_the_user_literally() {
              the FMU's last message: fmi2DoStep: fault_fmu: an error with %n, %s, %d at t = 0.5",
         ],
     );
-    assert_partial_results(dir.path(), "percent");
-    run.assert_temp_clean("percent");
 }
 
 /// The C FMU calls the logger with "%n" as the format and no argument. The harness's logger must
