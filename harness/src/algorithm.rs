@@ -180,24 +180,34 @@ pub fn exchange_order(
     Ok((exchanges, slot_of.len()))
 }
 
-/// A cycle within the unprocessed nodes (every one of which has a predecessor among them).
+/// A cycle within the unprocessed nodes, along the edges and starting (and ending) at its smallest
+/// node. Every unprocessed node has an unprocessed predecessor (its in-degree never reached zero),
+/// so walking predecessors must close a cycle; walking successors need not (a node fed by a loop
+/// may lead out of it, to nodes that lead nowhere).
 fn find_cycle(remaining: &BTreeMap<Node, usize>, succ: &BTreeMap<Node, Vec<Node>>) -> Vec<Node> {
-    let start = *remaining.keys().next().expect("non-empty");
-    let mut path = vec![start];
-    let mut node = start;
+    let pred = |n: Node| {
+        *remaining
+            .keys()
+            .find(|m| succ.get(m).is_some_and(|s| s.contains(&n)))
+            .expect("a node left over by Kahn's algorithm has a predecessor in the leftover set")
+    };
+    let mut back = vec![*remaining.keys().next().expect("non-empty")];
     loop {
-        let next = succ
-            .get(&node)
-            .and_then(|v| v.iter().find(|s| remaining.contains_key(s)))
-            .copied()
-            .expect("a node left over by Kahn's algorithm has a successor in the leftover set");
-        if let Some(pos) = path.iter().position(|&p| p == next) {
-            let mut cyc = path[pos..].to_vec();
-            cyc.push(next);
+        let prev = pred(*back.last().expect("non-empty"));
+        if let Some(pos) = back.iter().position(|&p| p == prev) {
+            // back[pos..] runs against the edges, from `prev` back to `prev`.
+            let mut cyc: Vec<Node> = back[pos..].iter().rev().copied().collect();
+            let first = cyc
+                .iter()
+                .enumerate()
+                .min_by_key(|(_, n)| **n)
+                .expect("non-empty")
+                .0;
+            cyc.rotate_left(first);
+            cyc.push(cyc[0]);
             return cyc;
         }
-        path.push(next);
-        node = next;
+        back.push(prev);
     }
 }
 
@@ -314,6 +324,28 @@ mod tests {
         for v in ["a.y", "b.u", "b.y", "a.u"] {
             assert!(e.contains(v), "{e}");
         }
+    }
+
+    #[test]
+    fn a_loop_upstream_of_other_blocked_variables_is_still_named() {
+        // The loop a ↔ b also blocks `sink` and `end`, which come first in the node order and
+        // lead out of the loop, not back into it.
+        let sink = md("sink", &["u"], &[("y", Some(&["u"]))]);
+        let a = md("a", &["u"], &[("y", Some(&["u"]))]);
+        let b = md("b", &["u"], &[("y", None)]);
+        let end = md("end", &["u"], &[]);
+        let inst = [("sink", &sink), ("a", &a), ("b", &b), ("end", &end)];
+        let links = vec![
+            link(&inst, (1, "y"), (2, "u")),
+            link(&inst, (2, "y"), (1, "u")),
+            link(&inst, (1, "y"), (0, "u")),
+            link(&inst, (0, "y"), (3, "u")),
+        ];
+        let e = exchange_order(&inst, &links).unwrap_err().to_string();
+        assert!(
+            e.starts_with("algebraic loop: a.y → b.u → b.y → a.u → a.y ("),
+            "only the loop, along its edges, from its first variable: {e}"
+        );
     }
 
     #[test]
