@@ -231,7 +231,23 @@ pub fn parse_ssd(file: &Path, text: &str, base: &Path) -> Result<SystemStructure
         only_known_children(&x, elements, allowed::ELEMENTS)?;
         for e in elements.children().filter(Node::is_element) {
             match e.tag_name().name() {
-                "Component" => components.push(parse_component(&x, e, base)?),
+                "Component" => {
+                    let c = parse_component(&x, e, base)?;
+                    // Instances are addressed by name (connections, scenarios, CSV columns).
+                    if components.iter().any(|k: &Component| k.name == c.name) {
+                        return Err(x
+                            .attr_error(
+                                e,
+                                "name",
+                                format!(
+                                    "a second component named \"{}\" (names must be unique in a system)",
+                                    c.name
+                                ),
+                            )
+                            .into());
+                    }
+                    components.push(c);
+                }
                 other => {
                     return Err(x
                         .error(
@@ -657,6 +673,18 @@ mod tests {
         let e = err(&SSD.replace("<ssd:DefaultExperiment", "<ssd:Experiment"));
         assert!(
             e.contains("unknown element <Experiment> in <SystemStructureDescription>"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_component_name_used_twice_is_refused_with_its_line() {
+        let e = err(&SSD.replace(
+            "    </ssd:Elements>",
+            "      <ssd:Component name=\"a\" source=\"b.fmu\"/>\n    </ssd:Elements>",
+        ));
+        assert!(
+            e.starts_with("x.ssd:23:") && e.contains("a second component named \"a\""),
             "{e}"
         );
     }
