@@ -66,6 +66,17 @@ struct Memory {
     filter: FilterState,
 }
 
+/// Sample k evaluated but not committed: what [`Controller::commit`] needs to commit it without
+/// evaluating it again (the FMU evaluates sample k when the master reads the outputs at t_k,
+/// then commits it in `do_step`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Evaluation {
+    pub outputs: ControllerOutputs,
+    memory: Memory,
+    /// k of the sample evaluated.
+    sample: u64,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
     params: ControllerParams,
@@ -112,18 +123,25 @@ impl Controller {
 
     /// The outputs at t_k for these inputs; changes nothing.
     pub fn output(&self, t_k: f64, inputs: &ControllerInputs) -> ControllerOutputs {
-        self.evaluate(t_k, inputs).0
+        self.evaluate(t_k, inputs).outputs
     }
 
     /// Evaluates sample k and commits it; returns the outputs at t_k (those `output` gives).
     pub fn advance(&mut self, t_k: f64, inputs: &ControllerInputs) -> ControllerOutputs {
-        let (out, memory) = self.evaluate(t_k, inputs);
-        self.memory = Some(memory);
-        self.samples += 1;
-        out
+        let e = self.evaluate(t_k, inputs);
+        self.commit(e);
+        e.outputs
     }
 
-    fn evaluate(&self, t_k: f64, inputs: &ControllerInputs) -> (ControllerOutputs, Memory) {
+    /// Commits an evaluation of the next sample, as [`Controller::advance`] with the same
+    /// `t_k` and inputs would (the caller keeps it only while neither has changed).
+    pub(crate) fn commit(&mut self, e: Evaluation) {
+        debug_assert_eq!(e.sample, self.samples, "evaluation of another sample");
+        self.memory = Some(e.memory);
+        self.samples += 1;
+    }
+
+    pub(crate) fn evaluate(&self, t_k: f64, inputs: &ControllerInputs) -> Evaluation {
         let p = &self.params;
         let prev = self.memory.as_ref();
         let y = inputs.theta_meas;
@@ -196,6 +214,10 @@ impl Controller {
             u_r: u_r_next,
             filter,
         };
-        (out, memory)
+        Evaluation {
+            outputs: out,
+            memory,
+            sample: self.samples,
+        }
     }
 }

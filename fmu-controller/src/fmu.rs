@@ -5,7 +5,8 @@
 //! computed on demand from the committed state and the inputs of the current instant (cached
 //! until the next set or step; the cache is derived data and is not serialised), so reading
 //! them twice gives the same value and they always reflect the inputs set at t_k.
-//! `do_step(t, h)` accepts h = n·Ts and commits n samples with the inputs held.
+//! `do_step(t, h)` accepts h = n·Ts and commits n samples with the inputs held; the first is
+//! the cached evaluation when the master has read the outputs, so it is not computed twice.
 
 use std::cell::Cell;
 
@@ -13,7 +14,7 @@ use fmi2::{Log, Model, ModelError, ModelResult};
 use model_description::ModelInfo;
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{Controller, ControllerInputs, ControllerOutputs};
+use crate::controller::{Controller, ControllerInputs, ControllerOutputs, Evaluation};
 use crate::laws::hosmc::S2Estimator;
 use crate::params::{ControllerKind, ControllerParams};
 use crate::reference::ReferenceKind;
@@ -33,8 +34,10 @@ pub struct ControllerFmu {
     start_time: f64,
     /// `None` until `exit_initialization` succeeds.
     controller: Option<Controller>,
+    /// Sample k for the current inputs, once the outputs have been read (before initialisation:
+    /// of a controller built from the parameters as set).
     #[serde(skip)]
-    cache: Cell<Option<ControllerOutputs>>,
+    cache: Cell<Option<Evaluation>>,
 }
 
 /// The Real parameter behind a value reference.
@@ -140,23 +143,23 @@ impl ControllerFmu {
         self.start_time + c.samples() as f64 * c.params().ts
     }
 
-    fn outputs(&self) -> ModelResult<ControllerOutputs> {
-        if let Some(out) = self.cache.get() {
-            return Ok(out);
+    fn evaluation(&self) -> ModelResult<Evaluation> {
+        if let Some(e) = self.cache.get() {
+            return Ok(e);
         }
-        let out = match &self.controller {
-            Some(c) => c.output(self.sample_time(c), &self.inputs),
+        let e = match &self.controller {
+            Some(c) => c.evaluate(self.sample_time(c), &self.inputs),
             // Initialization Mode: the outputs the first sample would give with these parameters.
             None => {
                 let c = self
                     .resolved_params()
                     .and_then(Controller::new)
                     .map_err(|e| ModelError::error(format!("cannot compute outputs: {e}")))?;
-                c.output(self.start_time, &self.inputs)
+                c.evaluate(self.start_time, &self.inputs)
             }
         };
-        self.cache.set(Some(out));
-        Ok(out)
+        self.cache.set(Some(e));
+        Ok(e)
     }
 }
 
@@ -188,7 +191,7 @@ impl Model for ControllerFmu {
         if let Some(v) = real_param(&mut params, vr) {
             return Ok(*v);
         }
-        let out = self.outputs()?;
+        let out = self.evaluation()?.outputs;
         output_value(&out, vr)
             .ok_or_else(|| ModelError::error(format!("no Real variable with value reference {vr}")))
     }
@@ -294,9 +297,16 @@ impl Model for ControllerFmu {
                 "communication step h = {h} s is {n:e} samples of Ts = {ts} s; at most {MAX_SAMPLES_PER_STEP:e} per step"
             )));
         }
+        // The cache, if any, holds sample k of this controller for these inputs.
+        let mut evaluated = self.cache.take();
         for _ in 0..n as u64 {
-            let t_k = self.start_time + c.samples() as f64 * ts;
-            c.advance(t_k, &self.inputs);
+            match evaluated.take() {
+                Some(e) => c.commit(e),
+                None => {
+                    let t_k = self.start_time + c.samples() as f64 * ts;
+                    c.advance(t_k, &self.inputs);
+                }
+            }
         }
         self.cache.set(None);
         Ok(())
@@ -437,6 +447,39 @@ mod tests {
         // Rounding noise of a master's time arithmetic is accepted.
         m.do_step(0.0, 0.03 * (1.0 + 1e-12), &mut Log::default()).unwrap();
         assert_eq!(m.controller().unwrap().samples(), 3);
+    }
+
+    /// do_step commits the evaluation cached by a read of the outputs: the run must be the one
+    /// of an FMU whose outputs are never read, bit for bit, for every law and multi-sample steps.
+    #[test]
+    fn reading_the_outputs_before_a_step_does_not_change_the_run() {
+        for kind in ControllerKind::ALL {
+            let start = || {
+                let mut m = fresh();
+                m.set_integer(vr::CONTROLLER, kind as i32).unwrap();
+                m.exit_initialization(&mut Log::default()).unwrap();
+                m
+            };
+            let (mut read, mut unread) = (start(), start());
+            let mut t = 0.0f64;
+            for k in 0..60u32 {
+                let h = if k % 7 == 3 { 0.03 } else { 0.01 };
+                let y = 0.4 * (0.9 * t).sin() + 1e-4 * f64::from(k % 3);
+                for m in [&mut read, &mut unread] {
+                    set(m, "theta_meas", y);
+                }
+                let _ = get(&read, "zeta4_hat");
+                read.do_step(t, h, &mut Log::default()).unwrap();
+                unread.do_step(t, h, &mut Log::default()).unwrap();
+                t += h;
+                assert_eq!(
+                    postcard::to_allocvec(&read).unwrap(),
+                    postcard::to_allocvec(&unread).unwrap(),
+                    "{} at step {k}",
+                    kind.name()
+                );
+            }
+        }
     }
 
     #[test]
