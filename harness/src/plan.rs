@@ -249,6 +249,12 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
         if links.iter().any(|l| l.to == (i, idx)) {
             return Err(e("is already driven by a connection".into()).into());
         }
+        if inputs
+            .iter()
+            .any(|s: &ScheduledInput| s.instance == i && s.vr == v.value_reference)
+        {
+            return Err(e("is already driven by an earlier schedule".into()).into());
+        }
         inputs.push(ScheduledInput {
             instance: i,
             vr: v.value_reference,
