@@ -33,13 +33,13 @@ pub fn package(out_dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
         println!("packaged {}", path.display());
         written.push(path);
     }
-    written.extend(closed_loop_ssp(out_dir)?);
+    written.push(closed_loop_ssp(out_dir)?);
     Ok(written)
 }
 
 /// The SSP 1.0 file of the paper's closed loop, `<out_dir>/ehra_closed_loop.ssp` (the two FMUs
 /// and their connections), written by the harness after both FMUs. The scenarios refer to it.
-fn closed_loop_ssp(out_dir: &Path) -> anyhow::Result<Option<PathBuf>> {
+fn closed_loop_ssp(out_dir: &Path) -> anyhow::Result<PathBuf> {
     let ssp = out_dir.join("ehra_closed_loop.ssp");
     harness::ssp::write_closed_loop_ssp(
         &out_dir.join("ehra_plant.fmu"),
@@ -48,7 +48,7 @@ fn closed_loop_ssp(out_dir: &Path) -> anyhow::Result<Option<PathBuf>> {
     )
     .with_context(|| format!("writing {}", ssp.display()))?;
     println!("packaged {}", ssp.display());
-    Ok(Some(ssp))
+    Ok(ssp)
 }
 
 /// The built shared library of an FMU.
