@@ -31,10 +31,14 @@ pub fn status_of(
         .with_context(|| format!("could not start `{}`", command_line(program, args)))
 }
 
+/// The cargo that runs xtask (`$CARGO`), else `cargo` from the PATH.
+pub fn cargo_program() -> String {
+    std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned())
+}
+
 /// `cargo args…` with the cargo that runs xtask.
 pub fn cargo(args: &[&str]) -> anyhow::Result<()> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
-    run(&cargo, args)
+    run(&cargo_program(), args)
 }
 
 fn command_line(program: &str, args: &[&str]) -> String {

@@ -14,7 +14,7 @@ use anyhow::bail;
 
 use crate::package::{check_reproducible, fmu_dir, package};
 use crate::paths::repo_root;
-use crate::run::{cargo, run, status_of};
+use crate::run::{cargo, cargo_program, run, status_of};
 
 struct Step {
     name: &'static str,
@@ -56,9 +56,8 @@ const STEPS: &[Step] = &[
 /// C ABI read `EHRA_FMU_DIR`; the harness's read `HARNESS_FMU_DIR`).
 fn rust_tests() -> anyhow::Result<()> {
     let fmus = fmu_dir();
-    let cargo_bin = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let status = status_of(
-        &cargo_bin,
+        &cargo_program(),
         &["test", "--workspace"],
         &[
             ("EHRA_FMU_DIR", fmus.as_os_str()),
