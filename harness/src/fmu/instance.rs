@@ -2,7 +2,7 @@
 //! safe co-simulation [`Instance`] of it. Every C call goes through [`Instance::check`], the one
 //! place where statuses are judged, and the instance is terminated and freed on drop.
 
-use std::ffi::{CStr, CString, c_void};
+use std::ffi::{CString, c_void};
 use std::fmt;
 use std::path::Path;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -390,60 +390,6 @@ impl Instance {
         // SAFETY: one value reference, one NUL-terminated string that lives across the call.
         let s = unsafe { (self.fmu.library().set_string)(self.component, &vr, 1, &p) };
         Ok(self.check("fmi2SetString", s)?)
-    }
-
-    pub fn get_string(&mut self, vr: u32) -> Result<String> {
-        let mut p: fmi2String = std::ptr::null();
-        // SAFETY: one value reference, one output slot.
-        let s = unsafe { (self.fmu.library().get_string)(self.component, &vr, 1, &mut p) };
-        self.check("fmi2GetString", s)?;
-        if p.is_null() {
-            return Ok(String::new());
-        }
-        // SAFETY: the FMU returns a NUL-terminated string valid until its next call.
-        Ok(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
-    }
-
-    /// Set a parameter or input by name, checking that it exists, is settable and has the type of
-    /// `value` (an Integer value is accepted for a Real variable).
-    pub fn set_by_name(&mut self, name: &str, value: &Value) -> Result<()> {
-        let (vr, ty) = settable(self.model_description(), &self.name, name, value)?;
-        match (ty.api(), value) {
-            (VarType::Real, Value::Real(v)) => self.set_reals(&[vr], &[*v])?,
-            (VarType::Real, Value::Integer(v)) => self.set_reals(&[vr], &[*v as f64])?,
-            (VarType::Integer, Value::Integer(v)) => self.set_integers(&[vr], &[*v])?,
-            (VarType::Boolean, Value::Boolean(v)) => self.set_booleans(&[vr], &[*v])?,
-            (VarType::String, Value::String(v)) => self.set_string(vr, v)?,
-            _ => unreachable!("checked by settable"),
-        }
-        Ok(())
-    }
-
-    /// Get any variable by name.
-    pub fn get_by_name(&mut self, name: &str) -> Result<Value> {
-        let v = self
-            .model_description()
-            .variable(name)
-            .ok_or_else(|| anyhow!("instance \"{}\" has no variable \"{name}\"", self.name))?;
-        let (vr, ty) = (v.value_reference, v.var_type);
-        Ok(match ty.api() {
-            VarType::Real => {
-                let mut o = [0.0];
-                self.get_reals(&[vr], &mut o)?;
-                Value::Real(o[0])
-            }
-            VarType::Integer => {
-                let mut o = [0];
-                self.get_integers(&[vr], &mut o)?;
-                Value::Integer(o[0])
-            }
-            VarType::Boolean => {
-                let mut o = [false];
-                self.get_booleans(&[vr], &mut o)?;
-                Value::Boolean(o[0])
-            }
-            _ => Value::String(self.get_string(vr)?),
-        })
     }
 }
 
