@@ -16,6 +16,7 @@
 // Index loops mirror the matrix formulas (a[i][j]); iterator chains would hide them.
 #![allow(clippy::needless_range_loop)]
 
+mod check;
 pub mod controller;
 pub mod ehgo;
 pub mod fmu;

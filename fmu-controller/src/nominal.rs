@@ -6,6 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::check;
+
 /// The nominal physical values the controller believes in (parameters `*_nom`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NominalModel {
@@ -74,9 +76,7 @@ impl NominalModel {
             ("V01_nom", self.v01),
             ("V02_nom", self.v02),
         ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(format!("{name} = {value}: must be finite and > 0"));
-            }
+            check::positive(name, value)?;
         }
         Ok(())
     }

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::check;
 use crate::laws::hosmc::S2Estimator;
 use crate::laws::pid::PidGains;
 use crate::laws::sliding::SurfaceGains;
@@ -166,32 +167,18 @@ impl ControllerParams {
     /// Checks every value; the error names the parameter and its value. (The EHGO design,
     /// α0 and λ, is checked when the gain is computed.)
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.ts.is_finite() && self.ts > 0.0) {
-            return Err(format!("Ts = {}: must be finite and > 0", self.ts));
-        }
+        check::positive("Ts", self.ts)?;
         self.reference.validate()?;
         let p = &self.pid;
         for (name, v) in [("Kp", p.kp), ("Ki", p.ki), ("Kd", p.kd)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} = {v}: must be finite and >= 0"));
-            }
+            check::non_negative(name, v)?;
         }
-        if !(p.n_d.is_finite() && p.n_d > 0.0) {
-            return Err(format!("N_d = {}: must be finite and > 0", p.n_d));
-        }
+        check::positive("N_d", p.n_d)?;
         self.surface.validate()?;
-        if !(self.eta.is_finite() && self.eta >= 0.0) {
-            return Err(format!("eta = {}: must be finite and >= 0", self.eta));
-        }
-        if !(self.t_hosmc.is_finite() && self.t_hosmc >= 0.0) {
-            return Err(format!("T_hosmc = {}: must be finite and >= 0", self.t_hosmc));
-        }
-        if !(self.diff_tau.is_finite() && self.diff_tau >= 0.0) {
-            return Err(format!("diff_tau = {}: must be finite and >= 0", self.diff_tau));
-        }
-        if !(self.u_max.is_finite() && self.u_max > 0.0) {
-            return Err(format!("u_max = {}: must be finite and > 0", self.u_max));
-        }
+        check::non_negative("eta", self.eta)?;
+        check::non_negative("T_hosmc", self.t_hosmc)?;
+        check::non_negative("diff_tau", self.diff_tau)?;
+        check::positive("u_max", self.u_max)?;
         self.nominal.validate()
     }
 }

@@ -13,6 +13,7 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
+use crate::check;
 use crate::linalg::{self, Mat};
 
 /// Which reference the controller tracks (parameter `ref_kind`).
@@ -69,35 +70,12 @@ impl Default for ReferenceParams {
 
 impl ReferenceParams {
     pub fn validate(&self) -> Result<(), String> {
-        let finite = [
-            ("ref_amplitude", self.amplitude),
-            ("ref_offset", self.offset),
-            ("ref_step_time", self.step_time),
-        ];
-        for (name, value) in finite {
-            if !value.is_finite() {
-                return Err(format!("{name} = {value}: must be finite"));
-            }
-        }
-        if !(self.frequency.is_finite() && self.frequency >= 0.0) {
-            return Err(format!(
-                "ref_frequency = {}: must be finite and >= 0",
-                self.frequency
-            ));
-        }
-        if !(self.rise_time.is_finite() && self.rise_time > 0.0) {
-            return Err(format!(
-                "ref_rise_time = {}: must be finite and > 0",
-                self.rise_time
-            ));
-        }
-        if !(self.filter_tau.is_finite() && self.filter_tau > 0.0) {
-            return Err(format!(
-                "ref_filter_tau = {}: must be finite and > 0",
-                self.filter_tau
-            ));
-        }
-        Ok(())
+        check::finite("ref_amplitude", self.amplitude)?;
+        check::finite("ref_offset", self.offset)?;
+        check::finite("ref_step_time", self.step_time)?;
+        check::non_negative("ref_frequency", self.frequency)?;
+        check::positive("ref_rise_time", self.rise_time)?;
+        check::positive("ref_filter_tau", self.filter_tau)
     }
 }
 

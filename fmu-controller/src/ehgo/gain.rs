@@ -13,15 +13,14 @@
 //! scaled coordinates ζ̃_i = Ts^{i−1}·ζ_i, where Φ̃ has the entries 1, 1, ½, ⅙ independent of Ts and
 //! everything is of order one; then M_i = M̃_i / Ts^{i−1}.
 
+use crate::check;
 use crate::linalg::{self, Mat};
 
 /// Coefficients [c0, c1, c2, c3] of the continuous polynomial in σ = p/α0:
 /// σ⁴ + λ1σ³ + λ2σ² + λ3σ + λ4 — validated to be Hurwitz (Routh–Hurwitz for a quartic).
 pub fn validate_lambda(lambda: &[f64; 4]) -> Result<(), String> {
-    for (i, l) in lambda.iter().enumerate() {
-        if !(l.is_finite() && *l > 0.0) {
-            return Err(format!("lambda{} = {l}: must be finite and > 0", i + 1));
-        }
+    for (i, &l) in lambda.iter().enumerate() {
+        check::positive(&format!("lambda{}", i + 1), l)?;
     }
     let [a1, a2, a3, a4] = *lambda;
     if a1 * a2 - a3 <= 0.0 || a1 * a2 * a3 - a3 * a3 - a1 * a1 * a4 <= 0.0 {
@@ -85,12 +84,8 @@ pub fn scaled_gain(desired: &[f64; 4]) -> Result<[f64; 4], String> {
 
 /// The observer gain M (physical units: [1, 1/s, 1/s², 1/s³]) for α0 [1/s], λ and Ts [s].
 pub fn observer_gain(alpha0: f64, lambda: &[f64; 4], ts: f64) -> Result<[f64; 4], String> {
-    if !(alpha0.is_finite() && alpha0 > 0.0) {
-        return Err(format!("alpha0 = {alpha0}: must be finite and > 0"));
-    }
-    if !(ts.is_finite() && ts > 0.0) {
-        return Err(format!("Ts = {ts}: must be finite and > 0"));
-    }
+    check::positive("alpha0", alpha0)?;
+    check::positive("Ts", ts)?;
     validate_lambda(lambda)?;
     let m = scaled_gain(&discrete_poly(alpha0, lambda, ts))?;
     let gain = [m[0], m[1] / ts, m[2] / (ts * ts), m[3] / (ts * ts * ts)];

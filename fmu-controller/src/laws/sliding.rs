@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::check;
 use crate::nominal::NominalModel;
 use crate::reference::RefSample;
 
@@ -19,9 +20,7 @@ pub struct SurfaceGains {
 impl SurfaceGains {
     pub fn validate(&self) -> Result<(), String> {
         for (name, v) in [("c0", self.c0), ("c1", self.c1), ("k3", self.k3)] {
-            if !v.is_finite() {
-                return Err(format!("{name} = {v}: must be finite"));
-            }
+            check::finite(name, v)?;
         }
         if self.c0 <= 0.0 || self.c1 <= 0.0 {
             return Err(format!(
