@@ -192,19 +192,9 @@ fn observer_metrics(run: &RunSeries, first: usize) -> Result<Option<ObserverMetr
         return Ok(None);
     }
     // Filter the whole run, then window: the filter's own start-up stays inside the excluded 2 s.
-    let sample_rate = if n >= 2 {
-        (n - 1) as f64 / (run.time[n - 1] - run.time[0])
-    } else {
-        f64::NAN
-    };
-    let can_filter = sample_rate.is_finite() && sample_rate > 2.0 * LOWPASS_CUTOFF_HZ;
-    let (hat_lp, true_lp) = if can_filter {
-        (
-            filtfilt_lowpass(zeta4_hat, LOWPASS_CUTOFF_HZ, sample_rate),
-            filtfilt_lowpass(zeta4, LOWPASS_CUTOFF_HZ, sample_rate),
-        )
-    } else {
-        (vec![f64::NAN; n], vec![f64::NAN; n])
+    let (hat_lp, true_lp) = match (observer_lowpass(run, zeta4_hat), observer_lowpass(run, zeta4)) {
+        (Some(hat), Some(truth)) => (hat, truth),
+        _ => (vec![f64::NAN; n], vec![f64::NAN; n]),
     };
     let diff = |a: &[f64], b: &[f64]| -> Vec<f64> { (first..n).map(|k| a[k] - b[k]).collect() };
     let rms_zeta2_error = match (run.column(col::ZETA2_HAT), run.column(col::OMEGA)) {
@@ -217,6 +207,19 @@ fn observer_metrics(run: &RunSeries, first: usize) -> Result<Option<ObserverMetr
         rms_zeta2_error,
         zeta4_rms: rms(&zeta4[first..]),
     }))
+}
+
+/// `column` (of `run`) through the zero-phase low-pass that ζ̂4 and ζ4 pass before they are compared
+/// (SPEC §6.3; the plots draw the same), or `None` when the run is sampled too coarsely (or too
+/// briefly) for the cut-off.
+pub fn observer_lowpass(run: &RunSeries, column: &[f64]) -> Option<Vec<f64>> {
+    let n = run.time.len();
+    if n < 2 {
+        return None;
+    }
+    let sample_rate = (n - 1) as f64 / (run.time[n - 1] - run.time[0]);
+    (sample_rate.is_finite() && sample_rate > 2.0 * LOWPASS_CUTOFF_HZ)
+        .then(|| filtfilt_lowpass(column, LOWPASS_CUTOFF_HZ, sample_rate))
 }
 
 /// The earliest non-finite sample in any column, or θ beyond the stops, as a sentence.

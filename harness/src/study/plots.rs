@@ -15,8 +15,7 @@ use plotters::prelude::*;
 use serde::Serialize;
 
 use super::claims::{CONTROLLERS, HOSMC_EHGO, SMC_EHGO};
-use super::filter::filtfilt_lowpass;
-use super::metrics::{LOWPASS_CUTOFF_HZ, WINDOW_START_S, col};
+use super::metrics::{LOWPASS_CUTOFF_HZ, WINDOW_START_S, col, observer_lowpass};
 use super::series::RunSeries;
 
 /// One written figure.
@@ -330,12 +329,6 @@ fn figures(scenario: &str, runs: &[&RunSeries]) -> Vec<Figure> {
             // behind and the zero-phase low-pass of both, which the observer metric compares, on top.
             let truth = r.column(col::ZETA4)?;
             let estimate = r.column(col::ZETA4_HAT)?;
-            let n = r.time.len();
-            let fs = if n >= 2 {
-                (n - 1) as f64 / (r.time[n - 1] - r.time[0])
-            } else {
-                0.0
-            };
             let pts =
                 |v: &[f64]| -> Vec<(f64, f64)> { r.time.iter().copied().zip(v.iter().copied()).collect() };
             let mut lines = vec![
@@ -354,9 +347,9 @@ fn figures(scenario: &str, runs: &[&RunSeries]) -> Vec<Figure> {
                     points: pts(estimate),
                 },
             ];
-            if fs.is_finite() && fs > 2.0 * LOWPASS_CUTOFF_HZ {
-                let smooth_truth = filtfilt_lowpass(truth, LOWPASS_CUTOFF_HZ, fs);
-                let smooth_estimate = filtfilt_lowpass(estimate, LOWPASS_CUTOFF_HZ, fs);
+            if let (Some(smooth_truth), Some(smooth_estimate)) =
+                (observer_lowpass(r, truth), observer_lowpass(r, estimate))
+            {
                 lines.push(Line {
                     label: format!("true, {LOWPASS_CUTOFF_HZ} Hz zero-phase low-pass"),
                     color: REFERENCE,
