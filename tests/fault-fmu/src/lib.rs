@@ -9,7 +9,7 @@
 //!   compiled by `build.rs`) that calls the master's logger with `"%n"` *as the format* and no
 //!   argument; its modelDescription is [`PERCENT_N_MODEL_DESCRIPTION`].
 //!
-//! The tests package them into `.fmu` archives themselves (see `harness/tests/faults.rs`).
+//! The tests package them into `.fmu` archives themselves (see `harness/tests/hardening_faults.rs`).
 
 use fmi2::{Log, Model, ModelError, ModelResult};
 use model_description::{
