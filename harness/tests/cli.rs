@@ -142,12 +142,6 @@ fn bad_scenarios_give_file_line_and_key() {
             "[[inputs]]\nvariable = \"plant.theta\"\npoints = [[0.0, 1.0]]",
             "a schedule drives a Real input",
         ),
-        (
-            "two_schedules.toml",
-            "[[inputs]]\nvariable = \"plant.payload_force\"\npoints = [[0.0, 1.0]]\n\
-             [[inputs]]\nvariable = \"plant.payload_force\"\npoints = [[0.0, 2.0]]",
-            "two_schedules.toml:10:12: key `inputs.variable` = \"plant.payload_force\": is already driven by an earlier schedule",
-        ),
     ];
     for (name, extra, expected) in cases {
         let sc = write_scenario(dir.path(), name, &ssd, extra);

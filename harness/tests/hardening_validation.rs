@@ -148,6 +148,15 @@ fn bad_scenarios_are_rejected_with_file_line_and_key_before_loading() {
             ],
         ),
         (
+            "two_schedules.toml",
+            "stop_time = 1.0\nstep = 0.01\n[[inputs]]\nvariable = \"plant.payload_force\"\npoints = [[0.0, 1.0]]\n\
+             [[inputs]]\nvariable = \"plant.payload_force\"\npoints = [[0.0, 2.0]]",
+            &[
+                "two_schedules.toml:9:12: key `inputs.variable`",
+                "is already driven by an earlier schedule",
+            ],
+        ),
+        (
             "ragged_grid.toml",
             "stop_time = 1.0\nstep = 0.3",
             &["ragged_grid.toml:4:8: key `step`: 1 − 0 is not a whole number of steps of 0.3"],
@@ -191,6 +200,20 @@ fn bad_ssp_system_files_are_rejected_with_file_line_and_element_before_loading()
         Vec<&'a str>,
     );
     let cases: Vec<Case> = vec![
+        (
+            "duplicate_component.ssd",
+            vec![],
+            Box::new(|s: String| {
+                s.replace(
+                    "    </ssd:Elements>",
+                    "      <ssd:Component name=\"plant\" source=\"garbage_ehra_plant.fmu\"/>\n    </ssd:Elements>",
+                )
+            }),
+            vec![
+                "duplicate_component.ssd:8:",
+                "a second component named \"plant\" (names must be unique in a system)",
+            ],
+        ),
         (
             "unknown_element.ssd",
             vec![],
