@@ -131,7 +131,7 @@ impl<M: Model> Instance<M> {
     }
 
     fn trace(&self, message: impl FnOnce() -> String) {
-        if self.logger.is_enabled("logAll") {
+        if self.logger.logs_all() {
             self.logger.log(fmi2OK, "logAll", &message());
         }
     }

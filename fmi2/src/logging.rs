@@ -18,6 +18,8 @@ pub struct Logger {
     instance_name: CString,
     categories: &'static [LogCategory],
     enabled: Vec<bool>,
+    /// Whether `logAll` is on, kept beside `enabled`: it is asked on every set call (tracing).
+    all: bool,
 }
 
 // SAFETY: the component environment is an opaque token of the master that we only hand back to
@@ -38,6 +40,7 @@ impl Logger {
             instance_name: to_cstring(instance_name),
             categories,
             enabled: vec![logging_on; categories.len()],
+            all: logging_on && categories.iter().any(|c| c.name == "logAll"),
         }
     }
 
@@ -48,28 +51,34 @@ impl Logger {
     /// `fmi2SetDebugLogging`: with no categories, all of them follow `on`; otherwise the named ones.
     /// Returns the names that are not categories of this FMU.
     pub fn set_debug_logging(&mut self, on: bool, names: &[String]) -> Vec<String> {
+        let mut unknown = Vec::new();
         if names.is_empty() {
             self.enabled.iter_mut().for_each(|e| *e = on);
-            return Vec::new();
         }
-        let mut unknown = Vec::new();
         for name in names {
             match self.categories.iter().position(|c| c.name == name.as_str()) {
                 Some(i) => self.enabled[i] = on,
                 None => unknown.push(name.clone()),
             }
         }
+        self.all = self.find("logAll").unwrap_or(false);
         unknown
     }
 
+    fn find(&self, name: &str) -> Option<bool> {
+        self.categories
+            .iter()
+            .position(|c| c.name == name)
+            .map(|i| self.enabled[i])
+    }
+
+    /// Whether every message is wanted (`logAll`): cheap, asked on hot paths.
+    pub fn logs_all(&self) -> bool {
+        self.all
+    }
+
     pub fn is_enabled(&self, category: &str) -> bool {
-        let find = |name: &str| {
-            self.categories
-                .iter()
-                .position(|c| c.name == name)
-                .map(|i| self.enabled[i])
-        };
-        find(category).unwrap_or(false) || find("logAll").unwrap_or(false)
+        self.all || self.find(category).unwrap_or(false)
     }
 
     /// Deliver a message. OK-status messages only if their category is enabled.
