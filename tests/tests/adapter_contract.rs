@@ -250,6 +250,15 @@ impl Fixture {
         f
     }
 
+    /// Initialised with one fault parameter (`panic_at`, `discard_at`, `nan_at`) set.
+    fn with_fault(vr: u32, at: f64) -> Self {
+        let f = Self::new();
+        assert_eq!(f.set(vr, at), fmi2OK);
+        assert_eq!(f.setup(), fmi2OK);
+        f.init();
+        f
+    }
+
     fn init(&self) {
         // SAFETY: c is a live instance.
         unsafe {
@@ -564,10 +573,7 @@ fn debug_logging_categories() {
 
 #[test]
 fn a_panic_becomes_an_error_and_reset_recovers() {
-    let f = Fixture::new();
-    assert_eq!(f.set(vr::PANIC_AT, 0.2), fmi2OK);
-    assert_eq!(f.setup(), fmi2OK);
-    f.init();
+    let f = Fixture::with_fault(vr::PANIC_AT, 0.2);
     assert_eq!(f.step(0.0, 0.1), fmi2OK);
     assert_eq!(f.step(0.1, 0.1), fmi2OK);
     assert_eq!(f.step(0.2, 0.1), fmi2Error);
@@ -592,10 +598,7 @@ fn a_panic_becomes_an_error_and_reset_recovers() {
 
 #[test]
 fn discard_reports_last_successful_time() {
-    let f = Fixture::new();
-    assert_eq!(f.set(vr::DISCARD_AT, 0.15), fmi2OK);
-    assert_eq!(f.setup(), fmi2OK);
-    f.init();
+    let f = Fixture::with_fault(vr::DISCARD_AT, 0.15);
     assert_eq!(f.step(0.0, 0.2), fmi2OK);
     assert_eq!(f.step(0.2, 0.2), fmi2Discard);
     assert!(f.book.contains("cannot step at t = 0.2"));
@@ -618,10 +621,7 @@ fn discard_reports_last_successful_time() {
 
 #[test]
 fn non_finite_output_is_never_ok() {
-    let f = Fixture::new();
-    assert_eq!(f.set(vr::NAN_AT, 0.1), fmi2OK);
-    assert_eq!(f.setup(), fmi2OK);
-    f.init();
+    let f = Fixture::with_fault(vr::NAN_AT, 0.1);
     assert_eq!(f.step(0.0, 0.1), fmi2OK);
     assert_eq!(f.step(0.1, 0.1), fmi2Error);
     assert!(f.book.contains("output 'x' is NaN"), "{:?}", f.book.lines());
