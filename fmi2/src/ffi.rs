@@ -13,26 +13,19 @@
 //! not an instance (or FMU state) of this FMU is refused when its first word is not our tag,
 //! which catches most mistakes but, being a read through a foreign pointer, cannot be a guarantee.
 
-use std::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
 use fmi2_sys::*;
 
-use crate::fmu_state::{STATE_TAG, StateBox, StateRef};
-use crate::instance::{INSTANCE_TAG, Instance};
+use fmi_ffi::{TaggedBox, slice, slice_mut, string};
+
+use crate::fmu_state::{STATE_TAG, StateRef};
+use crate::instance::Instance;
 use crate::logging::Logger;
 use crate::model::{ContinuousModel, Jacobian, Model};
 
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic payload".to_string())
-}
-
-/// Runs `body` on the instance behind `c`, catching panics.
+/// Runs `body` on the instance behind `c`, catching panics ([`fmi_ffi::with_instance`]).
 ///
 /// # Safety
 /// `c` must be NULL or a pointer returned by `instantiate::<M>` and not yet freed.
@@ -41,69 +34,8 @@ unsafe fn with_instance<M: Model>(
     function: &str,
     body: impl FnOnce(&mut Instance<M>) -> fmi2Status,
 ) -> fmi2Status {
-    let ptr = c.cast::<Instance<M>>();
-    if ptr.is_null() {
-        return fmi2Error;
-    }
-    // SAFETY: non-NULL and, by the caller's contract, an instance of ours; the tag read is the
-    // best-effort check documented at the top of this file.
-    if unsafe { (*ptr).tag } != INSTANCE_TAG {
-        return fmi2Error;
-    }
-    match catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: checked above; FMI forbids concurrent calls on one instance, so this is the only
-        // reference for the duration of the call.
-        body(unsafe { &mut *ptr })
-    })) {
-        Ok(status) => status,
-        Err(payload) => {
-            let message = format!(
-                "{function}: internal error (panic): {}",
-                panic_message(payload.as_ref())
-            );
-            // SAFETY: the instance memory is still valid after an unwind (Rust keeps it memory-safe);
-            // the model may be inconsistent, which the error state records.
-            unsafe { &mut *ptr }.fail(fmi2Error, &message)
-        }
-    }
-}
-
-/// A slice from a C array; `None` if the pointer is NULL while `n > 0`.
-///
-/// # Safety
-/// If non-NULL, `p` must point to `n` valid elements.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        return Some(&[]);
-    }
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL and, by the caller's contract, `n` valid elements.
-    Some(unsafe { std::slice::from_raw_parts(p, n) })
-}
-
-/// # Safety
-/// As [`slice`], and nothing else may alias the elements during the call.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        return Some(&mut []);
-    }
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL, `n` valid elements, exclusively ours for the call (caller's contract).
-    Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-}
-
-/// # Safety
-/// `s` must be NULL or a NUL-terminated string.
-unsafe fn string<'a>(s: *const c_char) -> Option<&'a str> {
-    if s.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL and NUL-terminated by the caller's contract.
-    unsafe { CStr::from_ptr(s) }.to_str().ok()
+    // SAFETY: forwarded contract.
+    unsafe { fmi_ffi::with_instance::<Instance<M>>(c, function, body) }
 }
 
 // ------------------------------------------------------------------ instantiate / free
@@ -194,22 +126,8 @@ pub unsafe fn instantiate<M: Model>(
 /// # Safety
 /// `c` must be NULL or an instance of ours that is not used again afterwards.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    let ptr = c.cast::<Instance<M>>();
-    if ptr.is_null() {
-        return;
-    }
-    // SAFETY: non-NULL instance pointer (caller's contract); best-effort tag check.
-    if unsafe { (*ptr).tag } != INSTANCE_TAG {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: the pointer came from Box::into_raw in `instantiate` and is freed exactly once;
-        // clearing the tag first makes a second free of the same pointer (usually) a no-op.
-        unsafe {
-            (*ptr).tag = 0;
-            drop(Box::from_raw(ptr));
-        }
-    }));
+    // SAFETY: forwarded contract.
+    unsafe { fmi_ffi::free_instance::<Instance<M>>(c) }
 }
 
 // ------------------------------------------------------------------ simple lifecycle calls
@@ -635,17 +553,8 @@ pub unsafe fn get_directional_derivative<M: Jacobian>(
 /// # Safety
 /// `state` must be NULL or a pointer returned by our `get_fmu_state`/`deserialize_fmu_state`.
 unsafe fn state_ref<'a, M: Model>(state: fmi2FMUstate) -> StateRef<'a, M> {
-    let ptr = state.cast::<StateBox<M>>();
-    if ptr.is_null() {
-        return StateRef::Null;
-    }
-    // SAFETY: non-NULL pointer to one of our boxes (caller's contract); best-effort tag check.
-    let b = unsafe { &mut *ptr };
-    if b.tag == STATE_TAG {
-        StateRef::Ours(b)
-    } else {
-        StateRef::Foreign
-    }
+    // SAFETY: forwarded contract.
+    unsafe { fmi_ffi::box_ref(state, STATE_TAG) }
 }
 
 /// An `fmi2FMUstate*` argument: the slot (`None` if NULL) and what it points to.
@@ -655,15 +564,8 @@ unsafe fn state_ref<'a, M: Model>(state: fmi2FMUstate) -> StateRef<'a, M> {
 unsafe fn state_slot<'a, M: Model>(
     state: *mut fmi2FMUstate,
 ) -> (Option<&'a mut fmi2FMUstate>, StateRef<'a, M>) {
-    // SAFETY: NULL or valid for a read and a write (caller's contract).
-    match unsafe { state.as_mut() } {
-        Some(slot) => {
-            // SAFETY: `*slot` is NULL or one of our states (caller's contract).
-            let current = unsafe { state_ref::<M>(*slot) };
-            (Some(slot), current)
-        }
-        None => (None, StateRef::Null),
-    }
+    // SAFETY: forwarded contract.
+    unsafe { fmi_ffi::box_slot(state, STATE_TAG) }
 }
 
 /// # Safety
@@ -697,10 +599,9 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
         with_instance::<M>(c, "fmi2FreeFMUstate", |inst| {
             let (slot, current) = state_slot::<M>(state);
             inst.free_fmu_state(slot, current, |b| {
-                b.tag = 0;
-                // SAFETY: `b` came from Box::into_raw in this file (its tag said so) and the
-                // instance sets the slot to NULL right after, so it is freed exactly once.
-                drop(Box::from_raw(b as *mut StateBox<M>));
+                // SAFETY: `b` is one of our boxes (its tag said so) and the instance sets the
+                // slot to NULL right after, so it is freed exactly once.
+                TaggedBox::free(b)
             })
         })
     }

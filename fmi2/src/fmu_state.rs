@@ -8,6 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use fmi_ffi::{BoxRef, TaggedBox};
 use fmi2_sys::*;
 
 use crate::instance::Instance;
@@ -36,21 +37,13 @@ pub struct Snapshot<M: Model> {
 
 /// A boxed snapshot handed to the master as an opaque `fmi2FMUstate`. The tag lets us reject
 /// (best effort) a pointer that is not one of ours.
-#[derive(Debug)]
-pub struct StateBox<M: Model> {
-    pub tag: u64,
-    pub snapshot: Snapshot<M>,
-}
+pub type StateBox<M> = TaggedBox<Snapshot<M>>;
 
 pub const STATE_TAG: u64 = 0x5354_4154_4546_4d55; // "UMFETATS"
 
 /// What `ffi.rs` found behind an `fmi2FMUstate` argument, for [`crate::instance::Instance`] to
 /// decide on: a NULL pointer, one of our boxes, or a pointer whose tag is not ours.
-pub enum StateRef<'a, M: Model> {
-    Null,
-    Ours(&'a mut StateBox<M>),
-    Foreign,
-}
+pub type StateRef<'a, M> = BoxRef<'a, Snapshot<M>>;
 
 pub fn serialize<M: Model>(snapshot: &Snapshot<M>, guid: &str) -> Result<Vec<u8>, String> {
     let payload = postcard::to_allocvec(snapshot).map_err(|e| format!("cannot encode the FMU state: {e}"))?;
@@ -77,11 +70,11 @@ impl<M: Model> Instance<M> {
         };
         match current {
             StateRef::Null => {
-                *slot = Box::into_raw(self.new_state_box()).cast();
+                *slot = TaggedBox::into_raw(STATE_TAG, self.snapshot());
                 fmi2OK
             }
             StateRef::Ours(existing) => {
-                existing.snapshot = self.snapshot();
+                existing.value = self.snapshot();
                 fmi2OK
             }
             StateRef::Foreign => self.not_our_state(F),
@@ -95,16 +88,16 @@ impl<M: Model> Instance<M> {
             .enter(F, allowed::FMU_STATE)
             .and_then(|()| self.our_state(F, state))
         {
-            Ok(b) if b.snapshot.interface != self.interface => {
+            Ok(b) if b.value.interface != self.interface => {
                 let m = format!(
                     "{F}: the FMU state was taken from a {} instance, this instance is {}",
-                    b.snapshot.interface.name(),
+                    b.value.interface.name(),
                     self.interface.name()
                 );
                 self.fail(fmi2Error, &m)
             }
             Ok(b) => {
-                self.restore(&b.snapshot);
+                self.restore(&b.value);
                 fmi2OK
             }
             Err(s) => s,
@@ -150,7 +143,7 @@ impl<M: Model> Instance<M> {
         };
         match self
             .our_state(F, state)
-            .and_then(|b| self.serialize_state(&b.snapshot))
+            .and_then(|b| self.serialize_state(&b.value))
         {
             Ok(bytes) => {
                 *size = bytes.len();
@@ -171,7 +164,7 @@ impl<M: Model> Instance<M> {
         let data = match self
             .enter(F, allowed::FMU_STATE)
             .and_then(|()| self.our_state(F, state))
-            .and_then(|b| self.serialize_state(&b.snapshot))
+            .and_then(|b| self.serialize_state(&b.value))
         {
             Ok(d) => d,
             Err(s) => return s,
@@ -210,13 +203,9 @@ impl<M: Model> Instance<M> {
             Err(s) => return s,
         };
         match current {
-            StateRef::Ours(existing) => existing.snapshot = snapshot,
+            StateRef::Ours(existing) => existing.value = snapshot,
             StateRef::Null => {
-                *slot = Box::into_raw(Box::new(StateBox {
-                    tag: STATE_TAG,
-                    snapshot,
-                }))
-                .cast();
+                *slot = TaggedBox::into_raw(STATE_TAG, snapshot);
             }
             StateRef::Foreign => return self.not_our_state(F),
         }
@@ -275,13 +264,6 @@ impl<M: Model> Instance<M> {
         self.last_successful_time = snapshot.last_successful_time;
         self.terminated = snapshot.terminated;
         self.model = snapshot.model.clone();
-    }
-
-    fn new_state_box(&self) -> Box<StateBox<M>> {
-        Box::new(StateBox {
-            tag: STATE_TAG,
-            snapshot: self.snapshot(),
-        })
     }
 
     fn serialize_state(&mut self, snapshot: &Snapshot<M>) -> Result<Vec<u8>, fmi2Status> {

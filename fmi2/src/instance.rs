@@ -52,6 +52,21 @@ pub struct Instance<M: Model> {
 
 type Outcome = Result<fmi2Status, fmi2Status>;
 
+impl<M: Model> fmi_ffi::Guarded for Instance<M> {
+    type Status = fmi2Status;
+    const REFUSED: fmi2Status = fmi2Error;
+    const TAG: u64 = INSTANCE_TAG;
+    fn tag(&self) -> u64 {
+        self.tag
+    }
+    fn clear_tag(&mut self) {
+        self.tag = 0;
+    }
+    fn internal_error(&mut self, message: &str) -> fmi2Status {
+        self.fail(fmi2Error, message)
+    }
+}
+
 impl<M: Model> Instance<M> {
     /// `fmi2Instantiate` after the C arguments were checked. Fails with a message for the logger.
     /// `model_exchange_exported`: the binary exports the Model Exchange functions (the

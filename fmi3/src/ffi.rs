@@ -10,28 +10,21 @@
 //! As in `fmi2`: a NULL pointer is always refused; a non-NULL pointer that is not an instance
 //! (or FMU state) of this FMU is refused when its first word is not our tag — best effort.
 
-use std::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
 use fmi3_sys::*;
 
-use crate::fmu_state::{STATE_TAG, StateBox, StateRef};
-use crate::instance::{EventIndicatorsFn, INSTANCE_TAG, Instance, StepReport};
+use fmi_ffi::{TaggedBox, slice, slice_mut, string};
+
+use crate::fmu_state::{STATE_TAG, StateRef};
+use crate::instance::{EventIndicatorsFn, Instance, StepReport};
 use crate::logging::Logger;
 use crate::model_exchange::UpdateReport;
 use crate::state::{Interface, StateMask};
 use crate::{ContinuousModel, Jacobian, Model};
 
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic payload".to_string())
-}
-
-/// Runs `body` on the instance behind `c`, catching panics.
+/// Runs `body` on the instance behind `c`, catching panics ([`fmi_ffi::with_instance`]).
 ///
 /// # Safety
 /// `c` must be NULL or a pointer returned by one of our instantiate functions, not yet freed.
@@ -40,66 +33,8 @@ unsafe fn with_instance<M: Model>(
     function: &str,
     body: impl FnOnce(&mut Instance<M>) -> fmi3Status,
 ) -> fmi3Status {
-    let ptr = c.cast::<Instance<M>>();
-    if ptr.is_null() {
-        return fmi3Error;
-    }
-    // SAFETY: non-NULL and, by the caller's contract, an instance of ours; the tag read is the
-    // best-effort check documented above.
-    if unsafe { (*ptr).tag } != INSTANCE_TAG {
-        return fmi3Error;
-    }
-    match catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: checked above; FMI forbids concurrent calls on one instance.
-        body(unsafe { &mut *ptr })
-    })) {
-        Ok(status) => status,
-        Err(payload) => {
-            let message = format!(
-                "{function}: internal error (panic): {}",
-                panic_message(payload.as_ref())
-            );
-            // SAFETY: the instance memory is still valid after an unwind; the model may be
-            // inconsistent, which the Error state records.
-            unsafe { &mut *ptr }.fail(fmi3Error, &message)
-        }
-    }
-}
-
-/// # Safety
-/// If non-NULL, `p` must point to `n` valid elements.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        return Some(&[]);
-    }
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL and, by the caller's contract, `n` valid elements.
-    Some(unsafe { std::slice::from_raw_parts(p, n) })
-}
-
-/// # Safety
-/// As [`slice`], and nothing else may alias the elements during the call.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        return Some(&mut []);
-    }
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL, `n` valid elements, exclusively ours for the call (caller's contract).
-    Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
-}
-
-/// # Safety
-/// `s` must be NULL or a NUL-terminated string.
-unsafe fn string<'a>(s: *const c_char) -> Option<&'a str> {
-    if s.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL and NUL-terminated by the caller's contract.
-    unsafe { CStr::from_ptr(s) }.to_str().ok()
+    // SAFETY: forwarded contract.
+    unsafe { fmi_ffi::with_instance::<Instance<M>>(c, function, body) }
 }
 
 /// An importer's `fmi3Boolean` array, read byte by byte.
@@ -108,7 +43,7 @@ unsafe fn string<'a>(s: *const c_char) -> Option<&'a str> {
 /// If non-NULL, `p` must point to `n` valid bytes.
 unsafe fn booleans(p: *const fmi3Boolean, n: usize) -> Option<Vec<bool>> {
     // SAFETY: fmi3Boolean is one byte (checked against the header); forwarded contract.
-    unsafe { slice(p.cast::<u8>(), n) }.map(|b| b.iter().map(|&x| x != 0).collect())
+    unsafe { fmi_ffi::booleans(p.cast::<u8>(), n) }
 }
 
 /// What an instantiate function needs besides the importer's arguments.
@@ -299,22 +234,8 @@ pub unsafe fn instantiate_scheduled_execution(
 /// # Safety
 /// `c` must be NULL or an instance of ours that is not used again afterwards.
 pub unsafe fn free_instance<M: Model>(c: fmi3Instance) {
-    let ptr = c.cast::<Instance<M>>();
-    if ptr.is_null() {
-        return;
-    }
-    // SAFETY: non-NULL instance pointer (caller's contract); best-effort tag check.
-    if unsafe { (*ptr).tag } != INSTANCE_TAG {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: from Box::into_raw in `instantiate`, freed exactly once; the cleared tag makes
-        // a second free of the same pointer (usually) a no-op.
-        unsafe {
-            (*ptr).tag = 0;
-            drop(Box::from_raw(ptr));
-        }
-    }));
+    // SAFETY: forwarded contract.
+    unsafe { fmi_ffi::free_instance::<Instance<M>>(c) }
 }
 
 /// # Safety
@@ -533,16 +454,8 @@ pub unsafe fn set_string<M: Model>(
 /// # Safety
 /// `s` NULL or a valid pointer to an `fmi3FMUState`.
 unsafe fn state_ref<'a, M: Model>(s: fmi3FMUState) -> StateRef<'a, M> {
-    let ptr = s.cast::<StateBox<M>>();
-    if ptr.is_null() {
-        return StateRef::Null;
-    }
-    // SAFETY: non-NULL; best-effort tag check through the importer's pointer.
-    if unsafe { (*ptr).tag } != STATE_TAG {
-        return StateRef::Foreign;
-    }
-    // SAFETY: one of our boxes, alive until fmi3FreeFMUState.
-    StateRef::Ours(unsafe { &mut *ptr })
+    // SAFETY: forwarded contract.
+    unsafe { fmi_ffi::box_ref(s, STATE_TAG) }
 }
 
 /// # Safety
@@ -580,9 +493,9 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi3Instance, s: *mut fmi3FMUState) ->
                 state_ref::<M>(*s)
             };
             inst.free_fmu_state(s.as_mut(), current, |b| {
-                b.tag = 0;
-                // SAFETY: one of our boxes (tag checked), from Box::into_raw, freed once here.
-                drop(Box::from_raw(std::ptr::from_mut(b)));
+                // SAFETY: one of our boxes (tag checked), freed once here; the instance sets the
+                // slot to NULL right after.
+                TaggedBox::free(b)
             })
         })
     }

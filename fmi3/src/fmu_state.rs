@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use fmi_ffi::{BoxRef, TaggedBox};
 use fmi_model::table::{frame, unframe};
 use fmi3_sys::*;
 
@@ -29,20 +30,12 @@ pub struct Snapshot<M: Model> {
 }
 
 /// A boxed snapshot handed to the importer as an opaque `fmi3FMUState`.
-#[derive(Debug)]
-pub struct StateBox<M: Model> {
-    pub tag: u64,
-    pub snapshot: Snapshot<M>,
-}
+pub type StateBox<M> = TaggedBox<Snapshot<M>>;
 
 pub const STATE_TAG: u64 = 0x5354_4154_4546_4d33; // "3MFETATS"
 
 /// What `ffi.rs` found behind an `fmi3FMUState` argument.
-pub enum StateRef<'a, M: Model> {
-    Null,
-    Ours(&'a mut StateBox<M>),
-    Foreign,
-}
+pub type StateRef<'a, M> = BoxRef<'a, Snapshot<M>>;
 
 pub fn serialize<M: Model>(snapshot: &Snapshot<M>, token: &str) -> Result<Vec<u8>, String> {
     let payload = postcard::to_allocvec(snapshot).map_err(|e| format!("cannot encode the FMU state: {e}"))?;
@@ -65,15 +58,11 @@ impl<M: Model> Instance<M> {
         };
         match current {
             StateRef::Null => {
-                *slot = Box::into_raw(Box::new(StateBox {
-                    tag: STATE_TAG,
-                    snapshot: self.snapshot(),
-                }))
-                .cast();
+                *slot = TaggedBox::into_raw(STATE_TAG, self.snapshot());
                 fmi3OK
             }
             StateRef::Ours(existing) => {
-                existing.snapshot = self.snapshot();
+                existing.value = self.snapshot();
                 fmi3OK
             }
             StateRef::Foreign => self.not_our_state(F),
@@ -86,16 +75,16 @@ impl<M: Model> Instance<M> {
             .enter(F, allowed::FMU_STATE)
             .and_then(|()| self.our_state(F, state))
         {
-            Ok(b) if b.snapshot.interface != self.interface => {
+            Ok(b) if b.value.interface != self.interface => {
                 let m = format!(
                     "{F}: the FMU state was taken from a {} instance, this instance is {}",
-                    b.snapshot.interface.name(),
+                    b.value.interface.name(),
                     self.interface.name()
                 );
                 self.fail(fmi3Error, &m)
             }
             Ok(b) => {
-                let s = b.snapshot.clone();
+                let s = b.value.clone();
                 self.state = s.state;
                 self.time = s.time;
                 self.start_time = s.start_time;
@@ -144,7 +133,7 @@ impl<M: Model> Instance<M> {
         };
         match self
             .our_state(F, state)
-            .and_then(|b| self.serialize_state(F, &b.snapshot))
+            .and_then(|b| self.serialize_state(F, &b.value))
         {
             Ok(bytes) => {
                 *size = bytes.len();
@@ -164,7 +153,7 @@ impl<M: Model> Instance<M> {
         let data = match self
             .enter(F, allowed::FMU_STATE)
             .and_then(|()| self.our_state(F, state))
-            .and_then(|b| self.serialize_state(F, &b.snapshot))
+            .and_then(|b| self.serialize_state(F, &b.value))
         {
             Ok(d) => d,
             Err(s) => return s,
@@ -200,13 +189,9 @@ impl<M: Model> Instance<M> {
             Err(m) => return self.fail(fmi3Error, &format!("{F}: {m}")),
         };
         match current {
-            StateRef::Ours(existing) => existing.snapshot = snapshot,
+            StateRef::Ours(existing) => existing.value = snapshot,
             StateRef::Null => {
-                *slot = Box::into_raw(Box::new(StateBox {
-                    tag: STATE_TAG,
-                    snapshot,
-                }))
-                .cast();
+                *slot = TaggedBox::into_raw(STATE_TAG, snapshot);
             }
             StateRef::Foreign => return self.not_our_state(F),
         }

@@ -65,6 +65,21 @@ pub struct Instance<M: Model> {
 
 type Outcome = Result<fmi3Status, fmi3Status>;
 
+impl<M: Model> fmi_ffi::Guarded for Instance<M> {
+    type Status = fmi3Status;
+    const REFUSED: fmi3Status = fmi3Error;
+    const TAG: u64 = INSTANCE_TAG;
+    fn tag(&self) -> u64 {
+        self.tag
+    }
+    fn clear_tag(&mut self) {
+        self.tag = 0;
+    }
+    fn internal_error(&mut self, message: &str) -> fmi3Status {
+        self.fail(fmi3Error, message)
+    }
+}
+
 /// The FMI 3.0 type name of a variable (FMI 2.0 Real is Float64, Integer is Int32; Enumeration
 /// travels as Int64 in FMI 3.0).
 pub fn type_name(v: &ScalarVariable) -> &'static str {
