@@ -27,6 +27,7 @@ use serde::{Serialize, de::DeserializeOwned};
 pub use model_description;
 use model_description::ModelInfo;
 
+pub mod adapter;
 pub mod table;
 pub use table::VrLookup;
 

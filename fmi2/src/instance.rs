@@ -8,6 +8,7 @@
 
 use std::ffi::CString;
 
+use fmi_model::adapter::{self, StatusCodes};
 use fmi2_sys::*;
 use model_description::{BaseType, Causality, Initial, ScalarVariable, Variability, checks};
 
@@ -51,6 +52,15 @@ pub struct Instance<M: Model> {
 }
 
 type Outcome = Result<fmi2Status, fmi2Status>;
+
+/// This version's status values, for the version-neutral folding in `fmi_model::adapter`.
+pub(crate) const STATUS: StatusCodes<fmi2Status> = StatusCodes {
+    ok: fmi2OK,
+    warning: fmi2Warning,
+    discard: fmi2Discard,
+    error: fmi2Error,
+    fatal: fmi2Fatal,
+};
 
 impl<M: Model> fmi_ffi::Guarded for Instance<M> {
     type Status = fmi2Status;
@@ -150,10 +160,7 @@ impl<M: Model> Instance<M> {
         if mask.allows(self.state) {
             return Ok(());
         }
-        let message = format!(
-            "{function}: illegal call sequence: not allowed in state '{}'",
-            self.state.name()
-        );
+        let message = adapter::illegal_call_sequence(function, &format!("state '{}'", self.state.name()));
         Err(self.fail(fmi2Error, &message))
     }
 
@@ -163,20 +170,13 @@ impl<M: Model> Instance<M> {
         if self.interface == interface {
             return Ok(());
         }
-        let message = format!(
-            "{function}: a {} function, but this instance was instantiated for {}",
-            interface.name(),
-            self.interface.name()
-        );
+        let message = adapter::wrong_interface(function, interface.name(), self.interface.name());
         Err(self.fail(fmi2Error, &message))
     }
 
     /// A NULL array or pointer argument of `function` (`n` is its length).
     pub fn null_argument(&mut self, function: &str, what: &str, n: usize) -> fmi2Status {
-        self.fail(
-            fmi2Error,
-            &format!("{function}: argument '{what}' is NULL while its length is {n}"),
-        )
+        self.fail(fmi2Error, &adapter::null_argument(function, what, n))
     }
 
     /// Logs `message` with `status` and applies the state change the standard implies.
@@ -191,26 +191,15 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn model_failure(&mut self, function: &str, error: ModelError) -> fmi2Status {
-        let status = match error.severity {
-            Severity::Discard => fmi2Discard,
-            Severity::Error => fmi2Error,
-            Severity::Fatal => fmi2Fatal,
-        };
+        let status = STATUS.of_severity(error.severity);
         self.fail(status, &format!("{function}: {}", error.message))
     }
 
     /// Forwards the model's messages; the status is Warning if any was a warning.
     pub(crate) fn flush(&self, log: Log) -> fmi2Status {
-        let mut status = fmi2OK;
-        for entry in log.into_entries() {
-            if entry.warning {
-                status = fmi2Warning;
-                self.logger.log(fmi2Warning, "logStatusWarning", &entry.message);
-            } else {
-                self.logger.log(fmi2OK, "logEvents", &entry.message);
-            }
-        }
-        status
+        STATUS.flush(log, |status, category, message| {
+            self.logger.log(status, category, message)
+        })
     }
 
     fn trace(&self, message: impl FnOnce() -> String) {
@@ -228,22 +217,10 @@ impl<M: Model> Instance<M> {
         match self.lookup.find(vr, base) {
             Some(v) => Ok(v),
             None => {
-                let other = [
-                    BaseType::Real,
-                    BaseType::Integer,
-                    BaseType::Boolean,
-                    BaseType::String,
-                ]
-                .into_iter()
-                .find_map(|b| self.lookup.find(vr, b));
-                let message = match other {
-                    Some(v) => format!(
-                        "{function}: value reference {vr} is '{}', a {:?} variable, not {base:?}",
-                        v.name,
-                        v.base_type()
-                    ),
-                    None => format!("{function}: no {base:?} variable has value reference {vr}"),
-                };
+                let wanted = format!("{base:?}");
+                let message = adapter::no_such_variable(&self.lookup, function, vr, &wanted, |v| {
+                    format!("{:?}", v.base_type())
+                });
                 Err(self.fail(fmi2Error, &message))
             }
         }

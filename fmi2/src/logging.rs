@@ -116,11 +116,5 @@ pub fn to_cstring(s: &str) -> CString {
 
 /// The log category under which a message of this status is reported.
 pub fn category_of(status: fmi2Status) -> &'static str {
-    match status {
-        fmi2Warning => "logStatusWarning",
-        fmi2Discard => "logStatusDiscard",
-        fmi2Error => "logStatusError",
-        fmi2Fatal => "logStatusFatal",
-        _ => "logEvents",
-    }
+    crate::instance::STATUS.log_category(status)
 }

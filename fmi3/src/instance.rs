@@ -9,13 +9,14 @@
 
 use std::ffi::CString;
 
+use fmi_model::adapter::{self, StatusCodes};
 use fmi_model::table::{VrLookup, check_ranges, fresh_model};
 use fmi3_sys::*;
 use model_description::{BaseType, Causality, Initial, ScalarVariable, VarType, Variability, checks};
 
 use crate::logging::{Logger, category_of, to_cstring};
 use crate::state::{Interface, State, StateMask, allowed};
-use crate::{Log, Model, ModelError, ModelResult, Severity};
+use crate::{Log, Model, ModelError, ModelResult};
 
 /// First field of every instance, so that a pointer that is not ours is (usually) refused.
 pub const INSTANCE_TAG: u64 = 0x4548_5241_464d_5533; // "3UMFARHE"
@@ -64,6 +65,15 @@ pub struct Instance<M: Model> {
 }
 
 type Outcome = Result<fmi3Status, fmi3Status>;
+
+/// This version's status values, for the version-neutral folding in `fmi_model::adapter`.
+pub(crate) const STATUS: StatusCodes<fmi3Status> = StatusCodes {
+    ok: fmi3OK,
+    warning: fmi3Warning,
+    discard: fmi3Discard,
+    error: fmi3Error,
+    fatal: fmi3Fatal,
+};
 
 impl<M: Model> fmi_ffi::Guarded for Instance<M> {
     type Status = fmi3Status;
@@ -155,10 +165,7 @@ impl<M: Model> Instance<M> {
         if mask.allows(self.state) {
             return Ok(());
         }
-        let message = format!(
-            "{function}: illegal call sequence: not allowed in {}",
-            self.state.name()
-        );
+        let message = adapter::illegal_call_sequence(function, self.state.name());
         Err(self.fail(fmi3Error, &message))
     }
 
@@ -166,20 +173,13 @@ impl<M: Model> Instance<M> {
         if self.interface == interface {
             return Ok(());
         }
-        let message = format!(
-            "{function}: a {} function, but this instance was instantiated for {}",
-            interface.name(),
-            self.interface.name()
-        );
+        let message = adapter::wrong_interface(function, interface.name(), self.interface.name());
         Err(self.fail(fmi3Error, &message))
     }
 
     /// A NULL array or pointer argument of `function` (`n` is its length).
     pub fn null_argument(&mut self, function: &str, what: &str, n: usize) -> fmi3Status {
-        self.fail(
-            fmi3Error,
-            &format!("{function}: argument '{what}' is NULL while its length is {n}"),
-        )
+        self.fail(fmi3Error, &adapter::null_argument(function, what, n))
     }
 
     /// Logs `message` with `status` and applies the state change the standard implies.
@@ -194,25 +194,14 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn model_failure(&mut self, function: &str, error: ModelError) -> fmi3Status {
-        let status = match error.severity {
-            Severity::Discard => fmi3Discard,
-            Severity::Error => fmi3Error,
-            Severity::Fatal => fmi3Fatal,
-        };
+        let status = STATUS.of_severity(error.severity);
         self.fail(status, &format!("{function}: {}", error.message))
     }
 
     pub(crate) fn flush(&self, log: Log) -> fmi3Status {
-        let mut status = fmi3OK;
-        for entry in log.into_entries() {
-            if entry.warning {
-                status = fmi3Warning;
-                self.logger.log(fmi3Warning, "logStatusWarning", &entry.message);
-            } else {
-                self.logger.log(fmi3OK, "logEvents", &entry.message);
-            }
-        }
-        status
+        STATUS.flush(log, |status, category, message| {
+            self.logger.log(status, category, message)
+        })
     }
 
     fn finish(outcome: Outcome) -> fmi3Status {
@@ -235,22 +224,8 @@ impl<M: Model> Instance<M> {
         {
             return Ok(v);
         }
-        let any = [
-            BaseType::Real,
-            BaseType::Integer,
-            BaseType::Boolean,
-            BaseType::String,
-        ]
-        .into_iter()
-        .find_map(|b| self.lookup.find(vr, b));
-        let message = match any {
-            Some(v) => format!(
-                "{function}: value reference {vr} is '{}', a {} variable, not {wanted}",
-                v.name,
-                type_name(v)
-            ),
-            None => format!("{function}: no {wanted} variable has value reference {vr}"),
-        };
+        let message =
+            adapter::no_such_variable(&self.lookup, function, vr, wanted, |v| type_name(v).to_string());
         Err(self.fail(fmi3Error, &message))
     }
 

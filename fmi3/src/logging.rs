@@ -104,11 +104,5 @@ pub fn to_cstring(s: &str) -> CString {
 
 /// The log category under which a message of this status is reported.
 pub fn category_of(status: fmi3Status) -> &'static str {
-    match status {
-        fmi3Warning => "logStatusWarning",
-        fmi3Discard => "logStatusDiscard",
-        fmi3Error => "logStatusError",
-        fmi3Fatal => "logStatusFatal",
-        _ => "logEvents",
-    }
+    crate::instance::STATUS.log_category(status)
 }
