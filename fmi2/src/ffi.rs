@@ -2,7 +2,7 @@
 //!
 //! Every entry point (1) checks the instance pointer, (2) runs the body under `catch_unwind` so
 //! that a panic becomes `fmi2Error` plus a log line instead of unwinding into the importing tool,
-//! and (3) turns the other pointers into slices, strings and [`StateRef`]s and calls the one
+//! and (3) turns the other pointers into slices and strings and calls the one
 //! [`Instance`] method of its function, which makes every decision: the state table, the status,
 //! the log line. Only a NULL array or string that the function refuses before its state check
 //! (get/set, fmi2SetDebugLogging, the status getters' `value`) is refused here, which keeps the
@@ -18,9 +18,8 @@ use std::ptr;
 
 use fmi2_sys::*;
 
-use fmi_ffi::{TaggedBox, slice, slice_mut, string};
+use fmi_ffi::{fmu_state, slice, slice_mut, string};
 
-use crate::fmu_state::{STATE_TAG, StateRef};
 use crate::instance::Instance;
 use crate::logging::Logger;
 use crate::model::{ContinuousModel, Jacobian, Model};
@@ -547,111 +546,60 @@ pub unsafe fn get_directional_derivative<M: Jacobian>(
 }
 
 // ------------------------------------------------------------------ FMU state
+// The six functions are `fmi_ffi::fmu_state`'s, over this adapter's `FmuStateHost` (fmu_state.rs).
 
-/// What `state` points to: NULL, one of our boxes, or something else (by its tag).
-///
 /// # Safety
-/// `state` must be NULL or a pointer returned by our `get_fmu_state`/`deserialize_fmu_state`.
-unsafe fn state_ref<'a, M: Model>(state: fmi2FMUstate) -> StateRef<'a, M> {
-    // SAFETY: forwarded contract.
-    unsafe { fmi_ffi::box_ref(state, STATE_TAG) }
-}
-
-/// An `fmi2FMUstate*` argument: the slot (`None` if NULL) and what it points to.
-///
-/// # Safety
-/// `state` NULL or valid for a read and a write, and `*state` as in [`state_ref`].
-unsafe fn state_slot<'a, M: Model>(
-    state: *mut fmi2FMUstate,
-) -> (Option<&'a mut fmi2FMUstate>, StateRef<'a, M>) {
-    // SAFETY: forwarded contract.
-    unsafe { fmi_ffi::box_slot(state, STATE_TAG) }
+/// `c`: see [`with_instance`]; `s` NULL or valid for a read and a write, `*s` NULL or one of our states.
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+    // SAFETY: forwarded contracts.
+    unsafe { fmu_state::get_fmu_state::<Instance<M>>(c, s) }
 }
 
 /// # Safety
-/// `c`: see [`with_instance`]; `state` NULL or valid for a read and a write.
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    // SAFETY: instance and pointer contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi2GetFMUstate", |inst| {
-            let (slot, current) = state_slot::<M>(state);
-            inst.get_fmu_state(slot, current)
-        })
-    }
+/// `c`: see [`with_instance`]; `s` NULL or one of our states.
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
+    // SAFETY: forwarded contracts.
+    unsafe { fmu_state::set_fmu_state::<Instance<M>>(c, s) }
 }
 
 /// # Safety
-/// `c`: see [`with_instance`]; `state` NULL or one of our FMU states.
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    // SAFETY: instance and pointer contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi2SetFMUstate", |inst| {
-            inst.set_fmu_state(state_ref::<M>(state))
-        })
-    }
+/// As [`get_fmu_state`].
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+    // SAFETY: forwarded contracts.
+    unsafe { fmu_state::free_fmu_state::<Instance<M>>(c, s) }
 }
 
 /// # Safety
-/// `c`: see [`with_instance`]; `state` NULL or valid for a read and a write.
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    // SAFETY: instance and pointer contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi2FreeFMUstate", |inst| {
-            let (slot, current) = state_slot::<M>(state);
-            inst.free_fmu_state(slot, current, |b| {
-                // SAFETY: `b` is one of our boxes (its tag said so) and the instance sets the
-                // slot to NULL right after, so it is freed exactly once.
-                TaggedBox::free(b)
-            })
-        })
-    }
-}
-
-/// # Safety
-/// `c`: see [`with_instance`]; `state` one of our states; `size` NULL or valid for a write.
+/// As [`set_fmu_state`]; `size` NULL or valid for a write.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: fmi2Component,
-    state: fmi2FMUstate,
+    s: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    // SAFETY: instance and pointer contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi2SerializedFMUstateSize", |inst| {
-            inst.serialized_fmu_state_size(state_ref::<M>(state), size.as_mut())
-        })
-    }
+    // SAFETY: forwarded contracts.
+    unsafe { fmu_state::serialized_fmu_state_size::<Instance<M>>(c, s, size) }
 }
 
 /// # Safety
-/// `c`: see [`with_instance`]; `bytes` NULL or valid for `size` writes.
+/// As [`set_fmu_state`]; `bytes` NULL or valid for `size` writes.
 pub unsafe fn serialize_fmu_state<M: Model>(
     c: fmi2Component,
-    state: fmi2FMUstate,
+    s: fmi2FMUstate,
     bytes: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    // SAFETY: instance and pointer contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi2SerializeFMUstate", |inst| {
-            inst.serialize_fmu_state(state_ref::<M>(state), slice_mut(bytes.cast::<u8>(), size), size)
-        })
-    }
+    // SAFETY: forwarded contracts (fmi2Byte is one byte).
+    unsafe { fmu_state::serialize_fmu_state::<Instance<M>>(c, s, bytes.cast(), size) }
 }
 
 /// # Safety
-/// `c`: see [`with_instance`]; `bytes` NULL or `size` readable bytes; `state` NULL or valid for
-/// a read and a write.
+/// As [`get_fmu_state`]; `bytes` NULL or `size` readable bytes.
 pub unsafe fn deserialize_fmu_state<M: Model>(
     c: fmi2Component,
     bytes: *const fmi2Byte,
     size: usize,
-    state: *mut fmi2FMUstate,
+    s: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    // SAFETY: instance and pointer contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
-            let (slot, current) = state_slot::<M>(state);
-            inst.deserialize_fmu_state(slice(bytes.cast::<u8>(), size), size, slot, current)
-        })
-    }
+    // SAFETY: forwarded contracts (fmi2Byte is one byte).
+    unsafe { fmu_state::deserialize_fmu_state::<Instance<M>>(c, bytes.cast(), size, s) }
 }

@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use fmi_ffi::{BoxRef, TaggedBox};
+use fmi_ffi::fmu_state::{FmuStateHost, FmuStateNames};
 use fmi2_sys::*;
 
 use crate::instance::Instance;
@@ -35,15 +35,8 @@ pub struct Snapshot<M: Model> {
     pub model: M,
 }
 
-/// A boxed snapshot handed to the master as an opaque `fmi2FMUstate`. The tag lets us reject
-/// (best effort) a pointer that is not one of ours.
-pub type StateBox<M> = TaggedBox<Snapshot<M>>;
-
+/// The tag of our `fmi2FMUstate` boxes (`fmi_ffi::TaggedBox`).
 pub const STATE_TAG: u64 = 0x5354_4154_4546_4d55; // "UMFETATS"
-
-/// What `ffi.rs` found behind an `fmi2FMUstate` argument, for [`crate::instance::Instance`] to
-/// decide on: a NULL pointer, one of our boxes, or a pointer whose tag is not ours.
-pub type StateRef<'a, M> = BoxRef<'a, Snapshot<M>>;
 
 pub fn serialize<M: Model>(snapshot: &Snapshot<M>, guid: &str) -> Result<Vec<u8>, String> {
     let payload = postcard::to_allocvec(snapshot).map_err(|e| format!("cannot encode the FMU state: {e}"))?;
@@ -57,190 +50,32 @@ pub fn deserialize<M: Model>(bytes: &[u8], guid: &str) -> Result<Snapshot<M>, St
     Ok(snapshot)
 }
 
-/// The FMU-state functions of an instance (FMI 2.0 §2.1.8): the state check, the pointer
-/// checks left after `ffi.rs`, and the snapshot itself.
-impl<M: Model> Instance<M> {
-    /// `fmi2GetFMUstate`. `slot` is the `FMUstate` out-argument (`None`: NULL), `current` what
-    /// it points to: NULL asks for a new state, one of ours is overwritten.
-    pub fn get_fmu_state(&mut self, slot: Option<&mut fmi2FMUstate>, current: StateRef<'_, M>) -> fmi2Status {
-        const F: &str = "fmi2GetFMUstate";
-        let slot = match self.fmu_state_slot(F, slot) {
-            Ok(slot) => slot,
-            Err(s) => return s,
-        };
-        match current {
-            StateRef::Null => {
-                *slot = TaggedBox::into_raw(STATE_TAG, self.snapshot());
-                fmi2OK
-            }
-            StateRef::Ours(existing) => {
-                existing.value = self.snapshot();
-                fmi2OK
-            }
-            StateRef::Foreign => self.not_our_state(F),
-        }
+/// The FMU-state functions of an instance (FMI 2.0 §2.1.8) are `fmi_ffi::fmu_state`'s, with the
+/// FMI 2.0 names, state check, snapshot and byte format given here.
+impl<M: Model> FmuStateHost for Instance<M> {
+    type Snapshot = Snapshot<M>;
+    const OK: fmi2Status = fmi2OK;
+    const NAMES: FmuStateNames = FmuStateNames {
+        get: "fmi2GetFMUstate",
+        set: "fmi2SetFMUstate",
+        free: "fmi2FreeFMUstate",
+        serialized_size: "fmi2SerializedFMUstateSize",
+        serialize: "fmi2SerializeFMUstate",
+        deserialize: "fmi2DeSerializeFMUstate",
+        pointer: "FMUstate",
+    };
+    const STATE_TAG: u64 = STATE_TAG;
+
+    fn enter_fmu_state_function(&mut self, function: &str) -> Result<(), fmi2Status> {
+        self.enter(function, allowed::FMU_STATE)
     }
 
-    /// `fmi2SetFMUstate`.
-    pub fn set_fmu_state(&mut self, state: StateRef<'_, M>) -> fmi2Status {
-        const F: &str = "fmi2SetFMUstate";
-        match self
-            .enter(F, allowed::FMU_STATE)
-            .and_then(|()| self.our_state(F, state))
-        {
-            Ok(b) if b.value.interface != self.interface => {
-                let m = format!(
-                    "{F}: the FMU state was taken from a {} instance, this instance is {}",
-                    b.value.interface.name(),
-                    self.interface.name()
-                );
-                self.fail(fmi2Error, &m)
-            }
-            Ok(b) => {
-                self.restore(&b.value);
-                fmi2OK
-            }
-            Err(s) => s,
-        }
+    fn error(&mut self, message: &str) -> fmi2Status {
+        self.fail(fmi2Error, message)
     }
 
-    /// `fmi2FreeFMUstate`: `free` releases one of our boxes (the pointer work stays in `ffi.rs`),
-    /// after which the slot is set to NULL; a NULL state is nothing to free.
-    pub fn free_fmu_state(
-        &mut self,
-        slot: Option<&mut fmi2FMUstate>,
-        current: StateRef<'_, M>,
-        free: impl FnOnce(&mut StateBox<M>),
-    ) -> fmi2Status {
-        const F: &str = "fmi2FreeFMUstate";
-        let slot = match self.fmu_state_slot(F, slot) {
-            Ok(slot) => slot,
-            Err(s) => return s,
-        };
-        match current {
-            StateRef::Null => fmi2OK,
-            StateRef::Ours(b) => {
-                free(b);
-                *slot = std::ptr::null_mut();
-                fmi2OK
-            }
-            StateRef::Foreign => self.not_our_state(F),
-        }
-    }
-
-    /// `fmi2SerializedFMUstateSize`; `size` is `None` when the pointer is NULL.
-    pub fn serialized_fmu_state_size(
-        &mut self,
-        state: StateRef<'_, M>,
-        size: Option<&mut usize>,
-    ) -> fmi2Status {
-        const F: &str = "fmi2SerializedFMUstateSize";
-        if let Err(s) = self.enter(F, allowed::FMU_STATE) {
-            return s;
-        }
-        let Some(size) = size else {
-            return self.null_argument(F, "size", 1);
-        };
-        match self
-            .our_state(F, state)
-            .and_then(|b| self.serialize_state(&b.value))
-        {
-            Ok(bytes) => {
-                *size = bytes.len();
-                fmi2OK
-            }
-            Err(s) => s,
-        }
-    }
-
-    /// `fmi2SerializeFMUstate` into `buffer` (`None`: a NULL pointer with `size > 0`).
-    pub fn serialize_fmu_state(
-        &mut self,
-        state: StateRef<'_, M>,
-        buffer: Option<&mut [u8]>,
-        size: usize,
-    ) -> fmi2Status {
-        const F: &str = "fmi2SerializeFMUstate";
-        let data = match self
-            .enter(F, allowed::FMU_STATE)
-            .and_then(|()| self.our_state(F, state))
-            .and_then(|b| self.serialize_state(&b.value))
-        {
-            Ok(d) => d,
-            Err(s) => return s,
-        };
-        if size < data.len() {
-            let m = format!("{F}: buffer of {size} bytes is too small, {} needed", data.len());
-            return self.fail(fmi2Error, &m);
-        }
-        match buffer {
-            Some(out) => out[..data.len()].copy_from_slice(&data),
-            None if data.is_empty() => {}
-            None => return self.null_argument(F, "serializedState", size),
-        }
-        fmi2OK
-    }
-
-    /// `fmi2DeSerializeFMUstate`: `bytes` is `None` for a NULL pointer with `size > 0`; `slot`
-    /// and `current` as in [`Self::get_fmu_state`].
-    pub fn deserialize_fmu_state(
-        &mut self,
-        bytes: Option<&[u8]>,
-        size: usize,
-        slot: Option<&mut fmi2FMUstate>,
-        current: StateRef<'_, M>,
-    ) -> fmi2Status {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        let slot = match self.fmu_state_slot(F, slot) {
-            Ok(slot) => slot,
-            Err(s) => return s,
-        };
-        let Some(data) = bytes else {
-            return self.null_argument(F, "serializedState", size);
-        };
-        let snapshot = match self.deserialize_state(data) {
-            Ok(s) => s,
-            Err(s) => return s,
-        };
-        match current {
-            StateRef::Ours(existing) => existing.value = snapshot,
-            StateRef::Null => {
-                *slot = TaggedBox::into_raw(STATE_TAG, snapshot);
-            }
-            StateRef::Foreign => return self.not_our_state(F),
-        }
-        fmi2OK
-    }
-
-    /// The state check of an FMU-state function with an `FMUstate` out-argument, then its NULL check.
-    fn fmu_state_slot<'a>(
-        &mut self,
-        function: &str,
-        slot: Option<&'a mut fmi2FMUstate>,
-    ) -> Result<&'a mut fmi2FMUstate, fmi2Status> {
-        self.enter(function, allowed::FMU_STATE)?;
-        slot.ok_or_else(|| self.null_argument(function, "FMUstate", 1))
-    }
-
-    fn our_state<'a>(
-        &mut self,
-        function: &str,
-        state: StateRef<'a, M>,
-    ) -> Result<&'a mut StateBox<M>, fmi2Status> {
-        match state {
-            StateRef::Ours(b) => Ok(b),
-            StateRef::Null | StateRef::Foreign => Err(self.fail(
-                fmi2Error,
-                &format!("{function}: FMUstate is NULL or not an FMU state of this FMU"),
-            )),
-        }
-    }
-
-    fn not_our_state(&mut self, function: &str) -> fmi2Status {
-        self.fail(
-            fmi2Error,
-            &format!("{function}: *FMUstate is not an FMU state of this FMU"),
-        )
+    fn null_argument(&mut self, function: &str, what: &str, n: usize) -> fmi2Status {
+        Instance::null_argument(self, function, what, n)
     }
 
     fn snapshot(&self) -> Snapshot<M> {
@@ -256,7 +91,14 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn restore(&mut self, snapshot: &Snapshot<M>) {
+    fn restore(&mut self, snapshot: &Snapshot<M>) -> Result<(), String> {
+        if snapshot.interface != self.interface {
+            return Err(format!(
+                "the FMU state was taken from a {} instance, this instance is {}",
+                snapshot.interface.name(),
+                self.interface.name()
+            ));
+        }
         self.state = snapshot.state;
         self.time = snapshot.time;
         self.start_time = snapshot.start_time;
@@ -264,15 +106,14 @@ impl<M: Model> Instance<M> {
         self.last_successful_time = snapshot.last_successful_time;
         self.terminated = snapshot.terminated;
         self.model = snapshot.model.clone();
+        Ok(())
     }
 
-    fn serialize_state(&mut self, snapshot: &Snapshot<M>) -> Result<Vec<u8>, fmi2Status> {
+    fn encode(&self, snapshot: &Snapshot<M>) -> Result<Vec<u8>, String> {
         serialize(snapshot, self.guid)
-            .map_err(|m| self.fail(fmi2Error, &format!("fmi2SerializeFMUstate: {m}")))
     }
 
-    fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, fmi2Status> {
+    fn decode(&self, bytes: &[u8]) -> Result<Snapshot<M>, String> {
         deserialize::<M>(bytes, self.guid)
-            .map_err(|m| self.fail(fmi2Error, &format!("fmi2DeSerializeFMUstate: {m}")))
     }
 }

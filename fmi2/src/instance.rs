@@ -1,7 +1,8 @@
 //! One FMU instance: the FMI 2.0 state machine around a [`Model`], in safe Rust.
 //!
-//! Every public method is one FMI function with its C arguments already turned into slices,
-//! strings and `StateRef`s by `ffi.rs`, which decides nothing itself. Each method checks the
+//! Every public method is one FMI function with its C arguments already turned into slices and
+//! strings by `ffi.rs`, which decides nothing itself (the FMU-state functions are `fmi_ffi`'s, over
+//! `FmuStateHost` in `fmu_state.rs`). Each method checks the
 //! state table ("illegal call sequence"), the arguments left to check after it (a NULL FMU state
 //! pointer), folds the result into an `fmi2Status`, logs the reason of any failure, and moves the
 //! instance to the error (or fatal) state when the standard says so.

@@ -15,9 +15,8 @@ use std::ptr;
 
 use fmi3_sys::*;
 
-use fmi_ffi::{TaggedBox, slice, slice_mut, string};
+use fmi_ffi::{fmu_state, slice, slice_mut, string};
 
-use crate::fmu_state::{STATE_TAG, StateRef};
 use crate::instance::{EventIndicatorsFn, Instance, StepReport};
 use crate::logging::Logger;
 use crate::model_exchange::UpdateReport;
@@ -450,112 +449,62 @@ pub unsafe fn set_string<M: Model>(
 }
 
 // ------------------------------------------------------------------ FMU state
+// The six functions are `fmi_ffi::fmu_state`'s, over this adapter's `FmuStateHost` (fmu_state.rs).
 
 /// # Safety
-/// `s` NULL or a valid pointer to an `fmi3FMUState`.
-unsafe fn state_ref<'a, M: Model>(s: fmi3FMUState) -> StateRef<'a, M> {
-    // SAFETY: forwarded contract.
-    unsafe { fmi_ffi::box_ref(s, STATE_TAG) }
-}
-
-/// # Safety
-/// `c`: see [`with_instance`]; `s` NULL or a valid `fmi3FMUState*`.
+/// `c`: see [`with_instance`]; `s` NULL or valid for a read and a write, `*s` NULL or one of our states.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status {
-    // SAFETY: contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi3GetFMUState", |inst| {
-            let current = if s.is_null() {
-                StateRef::Null
-            } else {
-                state_ref::<M>(*s)
-            };
-            inst.get_fmu_state(s.as_mut(), current)
-        })
-    }
+    // SAFETY: forwarded contracts.
+    unsafe { fmu_state::get_fmu_state::<Instance<M>>(c, s) }
 }
 
 /// # Safety
-/// `c`: see [`with_instance`]; `s` NULL or an FMU state.
+/// `c`: see [`with_instance`]; `s` NULL or one of our states.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi3Instance, s: fmi3FMUState) -> fmi3Status {
-    // SAFETY: contracts forwarded.
-    unsafe { with_instance::<M>(c, "fmi3SetFMUState", |inst| inst.set_fmu_state(state_ref::<M>(s))) }
+    // SAFETY: forwarded contracts.
+    unsafe { fmu_state::set_fmu_state::<Instance<M>>(c, s) }
 }
 
 /// # Safety
 /// As [`get_fmu_state`].
 pub unsafe fn free_fmu_state<M: Model>(c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status {
-    // SAFETY: contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi3FreeFMUState", |inst| {
-            let current = if s.is_null() {
-                StateRef::Null
-            } else {
-                state_ref::<M>(*s)
-            };
-            inst.free_fmu_state(s.as_mut(), current, |b| {
-                // SAFETY: one of our boxes (tag checked), freed once here; the instance sets the
-                // slot to NULL right after.
-                TaggedBox::free(b)
-            })
-        })
-    }
+    // SAFETY: forwarded contracts.
+    unsafe { fmu_state::free_fmu_state::<Instance<M>>(c, s) }
 }
 
 /// # Safety
-/// `c`: see [`with_instance`]; `size` NULL or valid.
+/// As [`set_fmu_state`]; `size` NULL or valid for a write.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: fmi3Instance,
     s: fmi3FMUState,
     size: *mut usize,
 ) -> fmi3Status {
-    // SAFETY: contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi3SerializedFMUStateSize", |inst| {
-            inst.serialized_fmu_state_size(state_ref::<M>(s), size.as_mut())
-        })
-    }
+    // SAFETY: forwarded contracts.
+    unsafe { fmu_state::serialized_fmu_state_size::<Instance<M>>(c, s, size) }
 }
 
 /// # Safety
-/// `c`: see [`with_instance`]; `bytes` NULL or `size` writable bytes.
+/// As [`set_fmu_state`]; `bytes` NULL or valid for `size` writes.
 pub unsafe fn serialize_fmu_state<M: Model>(
     c: fmi3Instance,
     s: fmi3FMUState,
     bytes: *mut fmi3Byte,
     size: usize,
 ) -> fmi3Status {
-    // SAFETY: contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi3SerializeFMUState", |inst| {
-            let buffer = if bytes.is_null() {
-                None
-            } else {
-                slice_mut(bytes, size)
-            };
-            inst.serialize_fmu_state(state_ref::<M>(s), buffer, size)
-        })
-    }
+    // SAFETY: forwarded contracts (fmi3Byte is one byte).
+    unsafe { fmu_state::serialize_fmu_state::<Instance<M>>(c, s, bytes.cast(), size) }
 }
 
 /// # Safety
-/// `c`: see [`with_instance`]; `bytes` NULL or `size` bytes; `s` NULL or a valid `fmi3FMUState*`.
+/// As [`get_fmu_state`]; `bytes` NULL or `size` readable bytes.
 pub unsafe fn deserialize_fmu_state<M: Model>(
     c: fmi3Instance,
     bytes: *const fmi3Byte,
     size: usize,
     s: *mut fmi3FMUState,
 ) -> fmi3Status {
-    // SAFETY: contracts forwarded.
-    unsafe {
-        with_instance::<M>(c, "fmi3DeserializeFMUState", |inst| {
-            let current = if s.is_null() {
-                StateRef::Null
-            } else {
-                state_ref::<M>(*s)
-            };
-            inst.deserialize_fmu_state(slice(bytes, size), size, s.as_mut(), current)
-        })
-    }
+    // SAFETY: forwarded contracts (fmi3Byte is one byte).
+    unsafe { fmu_state::deserialize_fmu_state::<Instance<M>>(c, bytes.cast(), size, s) }
 }
 
 // ------------------------------------------------------------------ Co-Simulation
