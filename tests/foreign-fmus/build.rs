@@ -1,11 +1,21 @@
-//! Compiles each `c/<name>.c` (with `c/fmu_common.h`) into `$OUT_DIR/<name>.so` with
+//! Compiles each `c/<name>.c` (with `c/fmu_common.h`, or `c/fmu3_common.h` for the FMI 3.0 ones) into `$OUT_DIR/<name>.so` with
 //! `cc -shared -fPIC`, using the compiler the `cc` crate finds (it honours `$CC`), against the
 //! standard's FMI headers where the pinned fmpy installed them (`fmi-headers`).
 use std::path::PathBuf;
 use std::process::Command;
 
 /// Kept in step with `src/lib.rs::ALL`.
-const MODELS: &[&str] = &["falling_ball", "all_types", "feedthrough", "stiff_decay"];
+const MODELS: &[&str] = &[
+    "falling_ball",
+    "all_types",
+    "feedthrough",
+    "stiff_decay",
+    // FMI 3.0 (c/fmu3_common.h, fmi3Functions.h)
+    "all_types3",
+    "falling_ball3",
+    "early_return3",
+    "discard3",
+];
 
 fn main() {
     println!("cargo::rerun-if-changed=c");

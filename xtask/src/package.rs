@@ -57,13 +57,22 @@ pub fn test_fmu_dir() -> PathBuf {
 }
 
 /// Writes the test-only FMUs into `dir`: those of `tests/foreign-fmus` (C, compiled by that
-/// crate's build script when xtask is built; for `tests/python/test_simulate_vs_fmpy.py`) and the
+/// crate's build script when xtask is built; for `tests/python/test_simulate_vs_fmpy.py`; the
+/// FMI 3.0 ones into `dir/fmi3/`, for `tests/python/test_fmi3_foreign.py`) and the
 /// Rust ones of [`fmus::test_only`] (built here for `platforms`; the Model Exchange tests).
 pub fn package_test_fmus(dir: &Path, platforms: &[Platform]) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut written = Vec::new();
     for f in foreign_fmus::ALL {
         let path = f.write(dir)?;
+        println!("packaged {} (test only)", path.display());
+        written.push(path);
+    }
+    // The FMI 3.0 ones (x86_64-linux only) in <dir>/fmi3/.
+    let fmi3_dir = dir.join("fmi3");
+    std::fs::create_dir_all(&fmi3_dir).with_context(|| format!("creating {}", fmi3_dir.display()))?;
+    for f in foreign_fmus::ALL_FMI3 {
+        let path = f.write(&fmi3_dir)?;
         println!("packaged {} (test only)", path.display());
         written.push(path);
     }

@@ -9,8 +9,18 @@
 //! | [`FEEDTHROUGH`] | Real/Integer/Boolean inputs and an output that depends on them directly |
 //! | [`STIFF_DECAY`] | steps longer than `max_step` are discarded without terminating |
 //!
+//! The FMI 3.0 ones ([`ALL_FMI3`], `c/*3.c` on `c/fmu3_common.h`, `fmiVersion="3.0"`):
+//!
+//! | FMU | what it exercises |
+//! |---|---|
+//! | [`ALL_TYPES3`] | every FMI 3.0 scalar type as parameter, input and output: wrap-around, > 2^53 |
+//! | [`FALLING_BALL3`] | terminateSimulation = true with lastSuccessfulTime = the impact time |
+//! | [`EARLY_RETURN3`] | earlyReturn at an internal event, only if earlyReturnAllowed |
+//! | [`DISCARD3`] | steps longer than `max_step` return fmi3Discard without terminating |
+//!
 //! [`TestFmu::write`] packages one into a real `.fmu` (byte-reproducible: fixed order and
-//! timestamps); `cargo xtask package` writes all of them to `target/test-fmu/`.
+//! timestamps); `cargo xtask package` writes the FMI 2.0 ones to `target/test-fmu/` and the
+//! FMI 3.0 ones to `target/test-fmu/fmi3/`.
 
 use std::io::Write;
 use std::path::Path;
@@ -24,14 +34,20 @@ pub struct TestFmu {
     /// The shared object compiled by the build script.
     pub binary: &'static str,
     pub model_description: &'static str,
+    /// The archive's folder for the Linux binary: `linux64` (FMI 2.0) or `x86_64-linux` (FMI 3.0).
+    pub binary_dir: &'static str,
 }
 
 macro_rules! test_fmu {
     ($name:ident, $id:literal) => {
+        test_fmu!($name, $id, "linux64");
+    };
+    ($name:ident, $id:literal, $dir:literal) => {
         pub const $name: TestFmu = TestFmu {
             identifier: $id,
             binary: concat!(env!("OUT_DIR"), "/", $id, ".so"),
             model_description: include_str!(concat!("../xml/", $id, ".xml")),
+            binary_dir: $dir,
         };
     };
 }
@@ -40,6 +56,10 @@ test_fmu!(FALLING_BALL, "falling_ball");
 test_fmu!(ALL_TYPES, "all_types");
 test_fmu!(FEEDTHROUGH, "feedthrough");
 test_fmu!(STIFF_DECAY, "stiff_decay");
+test_fmu!(ALL_TYPES3, "all_types3", "x86_64-linux");
+test_fmu!(FALLING_BALL3, "falling_ball3", "x86_64-linux");
+test_fmu!(EARLY_RETURN3, "early_return3", "x86_64-linux");
+test_fmu!(DISCARD3, "discard3", "x86_64-linux");
 
 /// A broken build of [`STIFF_DECAY`] whose fmi2DoStep returns fmi2Pending (an asynchronous step)
 /// although its description does not declare canRunAsynchronuously; fmi2CancelStep succeeds.
@@ -48,6 +68,7 @@ pub const STIFF_DECAY_PENDING: TestFmu = TestFmu {
     identifier: "stiff_decay",
     binary: concat!(env!("OUT_DIR"), "/stiff_decay_pending.so"),
     model_description: include_str!("../xml/stiff_decay.xml"),
+    binary_dir: "linux64",
 };
 
 /// [`STIFF_DECAY_PENDING`] whose fmi2CancelStep returns fmi2Error ("the step cannot be cancelled").
@@ -55,6 +76,7 @@ pub const STIFF_DECAY_PENDING_CANCEL_FAILS: TestFmu = TestFmu {
     identifier: "stiff_decay",
     binary: concat!(env!("OUT_DIR"), "/stiff_decay_pending_cancel_fails.so"),
     model_description: include_str!("../xml/stiff_decay.xml"),
+    binary_dir: "linux64",
 };
 
 /// A broken build of [`STIFF_DECAY`] whose fmi2DoStep returns fmi2Fatal; any call after that
@@ -63,10 +85,14 @@ pub const STIFF_DECAY_FATAL: TestFmu = TestFmu {
     identifier: "stiff_decay",
     binary: concat!(env!("OUT_DIR"), "/stiff_decay_fatal.so"),
     model_description: include_str!("../xml/stiff_decay.xml"),
+    binary_dir: "linux64",
 };
 
-/// Every test FMU.
+/// Every FMI 2.0 test FMU.
 pub const ALL: &[TestFmu] = &[FALLING_BALL, ALL_TYPES, FEEDTHROUGH, STIFF_DECAY];
+
+/// Every FMI 3.0 test FMU (Co-Simulation).
+pub const ALL_FMI3: &[TestFmu] = &[ALL_TYPES3, FALLING_BALL3, EARLY_RETURN3, DISCARD3];
 
 impl TestFmu {
     /// Write `<dir>/<identifier>.fmu`; returns its path.
@@ -88,7 +114,7 @@ impl TestFmu {
         z.start_file("modelDescription.xml", options)?;
         z.write_all(model_description.as_bytes())?;
         z.start_file(
-            format!("binaries/linux64/{}.so", self.identifier),
+            format!("binaries/{}/{}.so", self.binary_dir, self.identifier),
             options.unix_permissions(0o755),
         )?;
         z.write_all(&binary)?;
@@ -103,7 +129,7 @@ mod tests {
 
     #[test]
     fn every_binary_was_built_and_every_description_names_its_identifier() {
-        for f in ALL {
+        for f in ALL.iter().chain(ALL_FMI3) {
             assert!(Path::new(f.binary).is_file(), "{} missing", f.binary);
             assert!(
                 f.model_description
@@ -118,13 +144,32 @@ mod tests {
     fn packaging_is_reproducible() {
         let a = tempfile_dir("a");
         let b = tempfile_dir("b");
-        for f in ALL {
+        for f in ALL.iter().chain(ALL_FMI3) {
             let x = std::fs::read(f.write(&a).unwrap()).unwrap();
             let y = std::fs::read(f.write(&b).unwrap()).unwrap();
             assert_eq!(x, y, "{}", f.identifier);
         }
         let _ = std::fs::remove_dir_all(a);
         let _ = std::fs::remove_dir_all(b);
+    }
+
+    #[test]
+    fn fmi3_descriptions_say_3_0_and_the_binary_folder_is_the_fmi3_tuple() {
+        for f in ALL_FMI3 {
+            assert!(
+                f.model_description.contains("fmiVersion=\"3.0\""),
+                "{}",
+                f.identifier
+            );
+            assert_eq!(f.binary_dir, "x86_64-linux", "{}", f.identifier);
+        }
+        for f in ALL {
+            assert!(
+                f.model_description.contains("fmiVersion=\"2.0\""),
+                "{}",
+                f.identifier
+            );
+        }
     }
 
     fn tempfile_dir(tag: &str) -> std::path::PathBuf {
