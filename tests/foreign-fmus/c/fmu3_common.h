@@ -165,7 +165,8 @@ FMI3_Export fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boole
 }
 FMI3_Export fmi3Status fmi3Terminate(fmi3Instance instance) {
     INSTANCE("fmi3Terminate");
-    REQUIRE_STATE(i->s.state == S_STEP || i->s.state == S_INITIALIZATION);
+    /* Co-Simulation without Event Mode: the simulation ends from Step Mode only. */
+    REQUIRE_STATE(i->s.state == S_STEP);
     i->s.state = S_TERMINATED;
     return fmi3OK;
 }
