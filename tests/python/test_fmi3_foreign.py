@@ -275,6 +275,11 @@ def test_early_return_outputs_of_do_step(tmp_path):
 # ---- discard3 ---------------------------------------------------------------------------------
 
 
+def euler(x, h, lam=7.0):
+    """One explicit Euler step of x' = -lam x, in the order of operations the model states."""
+    return x + h * (-lam * x)
+
+
 def test_discard_none_at_max_step_under_simulate_fmu():
     res = simulate_fmu(str(foreign_fmu3("discard3")), fmi_type="CoSimulation")
     assert len(res) == 21
@@ -294,10 +299,27 @@ def test_discard_a_long_step_without_terminating_then_shorter_steps(tmp_path):
     assert f.getFloat64([0]) == [1.0]  # unchanged
     f.doStep(0.0, 0.05)
     f.doStep(0.05, 0.025)  # a shorter step (canHandleVariableCommunicationStepSize)
-    assert f.getFloat64([0]) == [(1 - 7 * 0.05) * (1 - 7 * 0.025)]
+    assert f.getFloat64([0]) == [euler(euler(1.0, 0.05), 0.025)]
     s.close()
 
 
 def test_simulate_fmu_fails_on_the_discard():
     with pytest.raises(Exception, match="discard"):
         simulate_fmu(str(foreign_fmu3("discard3")), fmi_type="CoSimulation", output_interval=0.1)
+
+
+def test_discard_fmu_state_rolls_back_a_step(tmp_path):
+    s = Slave("discard3", tmp_path)
+    s.start()
+    f = s.fmu
+    f.doStep(0.0, 0.05)
+    state = f.getFMUState()
+    f.doStep(0.05, 0.05)
+    x1 = euler(1.0, 0.05)
+    assert f.getFloat64([0]) == [euler(x1, 0.05)]
+    f.setFMUState(state)  # back to t = 0.05: the step from there is accepted again
+    assert f.getFloat64([0]) == [x1]
+    f.doStep(0.05, 0.02)
+    assert f.getFloat64([0]) == [euler(x1, 0.02)]
+    f.freeFMUState(state)
+    s.close()
