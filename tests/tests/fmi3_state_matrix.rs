@@ -367,6 +367,13 @@ fn open(identifier: &str) -> Lib {
     }
 }
 
+impl Drop for Lib {
+    fn drop(&mut self) {
+        // The unpacked copy (unlinking a loaded shared object is harmless on Linux).
+        let _ = std::fs::remove_dir_all(&self._dir);
+    }
+}
+
 impl Lib {
     fn sym<T: Copy>(&self, name: &str) -> T {
         *unsafe { self.lib.get::<T>(name.as_bytes()) }.unwrap_or_else(|e| panic!("{name}: {e}"))
