@@ -94,12 +94,23 @@ pub fn no_such_variable(
     .into_iter()
     .find_map(|b| lookup.find(vr, b));
     match other {
-        Some(v) => format!(
-            "{function}: value reference {vr} is '{}', a {} variable, not {wanted}",
-            v.name,
-            type_name(v)
-        ),
+        Some(v) => {
+            let kind = type_name(v);
+            format!(
+                "{function}: value reference {vr} is '{}', {} {kind} variable, not {wanted}",
+                v.name,
+                a_or_an(&kind)
+            )
+        }
         None => format!("{function}: no {wanted} variable has value reference {vr}"),
+    }
+}
+
+/// The indefinite article of a type name: "an Int32", "a Float64".
+pub fn a_or_an(word: &str) -> &'static str {
+    match word.chars().next() {
+        Some(c) if "AEIOUaeiou".contains(c) => "an",
+        _ => "a",
     }
 }
 
@@ -123,6 +134,14 @@ mod tests {
         assert_eq!(CODES.log_category(1), "logStatusWarning");
         assert_eq!(CODES.log_category(4), "logStatusFatal");
         assert_eq!(CODES.log_category(0), "logEvents");
+    }
+
+    #[test]
+    fn type_names_get_their_article() {
+        assert_eq!(a_or_an("Int32"), "an");
+        assert_eq!(a_or_an("Enumeration (Int64)"), "an");
+        assert_eq!(a_or_an("Float64"), "a");
+        assert_eq!(a_or_an("Real"), "a");
     }
 
     #[test]

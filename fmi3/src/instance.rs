@@ -447,29 +447,11 @@ impl<M: Model> Instance<M> {
         let Some(&vr) = vrs.first() else {
             return fmi3OK;
         };
-        let what = [
-            BaseType::Real,
-            BaseType::Integer,
-            BaseType::Boolean,
-            BaseType::String,
-        ]
-        .into_iter()
-        .find_map(|b| self.lookup.find(vr, b))
-        .map_or_else(
-            || format!("no {wanted} variable has value reference {vr}"),
-            |v| {
-                format!(
-                    "value reference {vr} is '{}', a {} variable, not {wanted}",
-                    v.name,
-                    type_name(v)
-                )
-            },
-        );
+        let what =
+            adapter::no_such_variable(&self.lookup, function, vr, wanted, |v| type_name(v).to_string());
         self.fail(
             fmi3Error,
-            &format!(
-                "{function}: {what} (this FMU declares Float64, Int32, Boolean and String variables only)"
-            ),
+            &format!("{what} (this FMU declares Float64, Int32, Boolean and String variables only)"),
         )
     }
 
