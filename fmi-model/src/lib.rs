@@ -29,6 +29,8 @@ use model_description::ModelInfo;
 
 pub mod table;
 pub use table::VrLookup;
+pub mod variables;
+pub use variables::Bindings;
 
 /// Severity of a failed model call; each adapter maps it to its version's status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
