@@ -30,7 +30,7 @@ use model_description::ModelInfo;
 pub mod table;
 pub use table::VrLookup;
 pub mod variables;
-pub use variables::Bindings;
+pub use variables::{Bindings, OneValue};
 
 /// Severity of a failed model call; each adapter maps it to its version's status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

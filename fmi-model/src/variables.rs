@@ -104,6 +104,34 @@ fn no_variable(kind: &str, what: &str, vr: u32) -> crate::ModelError {
     crate::ModelError::error(format!("no {what}{kind} variable with value reference {vr}"))
 }
 
+/// One value at a time, through a model's slice-wise getters and setters: for in-process use
+/// and tests (`m.get_real(vr::THETA)?`), for every [`Model`](crate::Model).
+pub trait OneValue: crate::Model {
+    fn get_real(&self, vr: u32) -> crate::ModelResult<f64> {
+        let mut v = [0.0];
+        self.get_float64(&[vr], &mut v).map(|()| v[0])
+    }
+    fn set_real(&mut self, vr: u32, value: f64) -> crate::ModelResult {
+        self.set_float64(&[vr], &[value])
+    }
+    fn get_integer(&self, vr: u32) -> crate::ModelResult<i32> {
+        let mut v = [0];
+        self.get_int32(&[vr], &mut v).map(|()| v[0])
+    }
+    fn set_integer(&mut self, vr: u32, value: i32) -> crate::ModelResult {
+        self.set_int32(&[vr], &[value])
+    }
+    fn get_bool(&self, vr: u32) -> crate::ModelResult<bool> {
+        let mut v = [false];
+        self.get_boolean(&[vr], &mut v).map(|()| v[0])
+    }
+    fn set_bool(&mut self, vr: u32, value: bool) -> crate::ModelResult {
+        self.set_boolean(&[vr], &[value])
+    }
+}
+
+impl<M: crate::Model> OneValue for M {}
+
 /// The value-reference constants, the `ScalarVariable` table and the [`Bindings`] of a model from
 /// one entry per variable; see [the module](crate::variables) for the syntax.
 #[macro_export]
@@ -240,41 +268,81 @@ macro_rules! variables {
 macro_rules! bound_accessors {
     (after_set = $after:ident) => {
         fn get_float64(&self, vrs: &[u32], values: &mut [f64]) -> $crate::ModelResult {
-            $crate::variables::get_bound(self, "Float64", vrs, values, <Self as $crate::variables::Bindings>::float64)
+            $crate::variables::get_bound(
+                self,
+                "Float64",
+                vrs,
+                values,
+                <Self as $crate::variables::Bindings>::float64,
+            )
         }
         fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> $crate::ModelResult {
             let result = $crate::variables::set_bound(
-                self, "Float64", vrs, values, <Self as $crate::variables::Bindings>::float64_mut,
+                self,
+                "Float64",
+                vrs,
+                values,
+                <Self as $crate::variables::Bindings>::float64_mut,
             );
             self.$after();
             result
         }
         fn get_int32(&self, vrs: &[u32], values: &mut [i32]) -> $crate::ModelResult {
-            $crate::variables::get_bound(self, "Int32", vrs, values, <Self as $crate::variables::Bindings>::int32)
+            $crate::variables::get_bound(
+                self,
+                "Int32",
+                vrs,
+                values,
+                <Self as $crate::variables::Bindings>::int32,
+            )
         }
         fn set_int32(&mut self, vrs: &[u32], values: &[i32]) -> $crate::ModelResult {
             let result = $crate::variables::set_bound(
-                self, "Int32", vrs, values, <Self as $crate::variables::Bindings>::int32_mut,
+                self,
+                "Int32",
+                vrs,
+                values,
+                <Self as $crate::variables::Bindings>::int32_mut,
             );
             self.$after();
             result
         }
         fn get_boolean(&self, vrs: &[u32], values: &mut [bool]) -> $crate::ModelResult {
-            $crate::variables::get_bound(self, "Boolean", vrs, values, <Self as $crate::variables::Bindings>::boolean)
+            $crate::variables::get_bound(
+                self,
+                "Boolean",
+                vrs,
+                values,
+                <Self as $crate::variables::Bindings>::boolean,
+            )
         }
         fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> $crate::ModelResult {
             let result = $crate::variables::set_bound(
-                self, "Boolean", vrs, values, <Self as $crate::variables::Bindings>::boolean_mut,
+                self,
+                "Boolean",
+                vrs,
+                values,
+                <Self as $crate::variables::Bindings>::boolean_mut,
             );
             self.$after();
             result
         }
         fn get_string(&self, vrs: &[u32], values: &mut [String]) -> $crate::ModelResult {
-            $crate::variables::get_bound(self, "String", vrs, values, <Self as $crate::variables::Bindings>::string)
+            $crate::variables::get_bound(
+                self,
+                "String",
+                vrs,
+                values,
+                <Self as $crate::variables::Bindings>::string,
+            )
         }
         fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> $crate::ModelResult {
             let result = $crate::variables::set_bound(
-                self, "String", vrs, values, <Self as $crate::variables::Bindings>::string_mut,
+                self,
+                "String",
+                vrs,
+                values,
+                <Self as $crate::variables::Bindings>::string_mut,
             );
             self.$after();
             result
@@ -390,7 +458,13 @@ mod tests {
         );
         let gain0 = ScalarVariable::real("gain0", 100).parameter().start(1.5).min(0.0);
         assert_eq!(VARIABLES[0], gain0);
-        assert_eq!(VARIABLES[5], ScalarVariable::integer("count", 102).parameter().start_int(3).range_int(0, 9));
+        assert_eq!(
+            VARIABLES[5],
+            ScalarVariable::integer("count", 102)
+                .parameter()
+                .start_int(3)
+                .range_int(0, 9)
+        );
         assert_eq!(VARIABLES[7].base_type(), model_description::BaseType::Boolean);
         assert_eq!(VARIABLES[8].base_type(), model_description::BaseType::String);
 
@@ -402,7 +476,8 @@ mod tests {
 
         toy.set_float64(&[vr::U, vr::GAIN1], &[4.0, 0.5]).unwrap();
         let mut y = [0.0; 4];
-        toy.get_float64(&[vr::Y, vr::Y1, vr::U, vr::GAIN0], &mut y).unwrap();
+        toy.get_float64(&[vr::Y, vr::Y1, vr::U, vr::GAIN0], &mut y)
+            .unwrap();
         assert_eq!(y, [8.0, 1.0, 4.0, 1.5]);
         let mut n = [0; 2];
         toy.get_int32(&[vr::COUNT, vr::PARITY], &mut n).unwrap();
@@ -426,7 +501,10 @@ mod tests {
         assert!(toy.int32(vr::GAIN0).is_none());
         assert!(toy.boolean(vr::LABEL).is_none() && toy.string(vr::ON).is_none());
         let err = toy.set_float64(&[vr::U, vr::Y], &[1.0, 2.0]).unwrap_err();
-        assert_eq!(err.message, "no settable Float64 variable with value reference 10");
+        assert_eq!(
+            err.message,
+            "no settable Float64 variable with value reference 10"
+        );
         assert_eq!(toy.input, 1.0, "the values before the refused one are set");
         assert_eq!(toy.changes, 1, "after_set runs also when a set is refused");
         let err = toy.get_int32(&[vr::GAIN0], &mut [0]).unwrap_err();

@@ -27,7 +27,7 @@ use crate::controller::{Controller, ControllerInputs, ControllerOutputs, Evaluat
 use crate::laws::hosmc::S2Estimator;
 use crate::params::{ControllerKind, ControllerParams, Timing};
 use crate::reference::ReferenceKind;
-use crate::variables::{INFO, vr};
+use crate::variables::INFO;
 
 /// How close, in samples relative to the sample count (at least 1e-9 of a sample), a
 /// communication point must be to a sample instant to be that instant: absorbs the rounding of a
@@ -42,13 +42,14 @@ fn sample_at(position: f64) -> Option<f64> {
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ControllerFmu {
+    // The fields the variable table binds to (`crate::variables`).
     /// Real parameters as set (the coded fields are overwritten from the raw values).
-    params: ControllerParams,
-    controller_index: i32,
-    timing_index: i32,
-    ref_kind_index: i32,
-    s2_estimator_index: i32,
-    inputs: ControllerInputs,
+    pub(crate) params: ControllerParams,
+    pub(crate) controller_index: i32,
+    pub(crate) timing_index: i32,
+    pub(crate) ref_kind_index: i32,
+    pub(crate) s2_estimator_index: i32,
+    pub(crate) inputs: ControllerInputs,
     start_time: f64,
     /// The current communication point (t + h of the last step).
     time: f64,
@@ -58,74 +59,6 @@ pub struct ControllerFmu {
     /// of a controller built from the parameters as set).
     #[serde(skip)]
     cache: Cell<Option<Evaluation>>,
-}
-
-/// The Real parameter behind a value reference.
-fn real_param(p: &mut ControllerParams, vr: u32) -> Option<&mut f64> {
-    Some(match vr {
-        vr::TS => &mut p.ts,
-        vr::REF_AMPLITUDE => &mut p.reference.amplitude,
-        vr::REF_FREQUENCY => &mut p.reference.frequency,
-        vr::REF_OFFSET => &mut p.reference.offset,
-        vr::REF_STEP_TIME => &mut p.reference.step_time,
-        vr::REF_RISE_TIME => &mut p.reference.rise_time,
-        vr::REF_FILTER_TAU => &mut p.reference.filter_tau,
-        vr::KP => &mut p.pid.kp,
-        vr::KI => &mut p.pid.ki,
-        vr::KD => &mut p.pid.kd,
-        vr::N_D => &mut p.pid.n_d,
-        vr::C0 => &mut p.surface.c0,
-        vr::C1 => &mut p.surface.c1,
-        vr::K3 => &mut p.surface.k3,
-        vr::ETA => &mut p.eta,
-        vr::T_HOSMC => &mut p.t_hosmc,
-        vr::ALPHA0 => &mut p.alpha0,
-        vr::LAMBDA1 => &mut p.lambda[0],
-        vr::LAMBDA2 => &mut p.lambda[1],
-        vr::LAMBDA3 => &mut p.lambda[2],
-        vr::LAMBDA4 => &mut p.lambda[3],
-        vr::DIFF_TAU => &mut p.diff_tau,
-        vr::U_MAX => &mut p.u_max,
-        vr::J_NOM => &mut p.nominal.j,
-        vr::D_R_NOM => &mut p.nominal.d_r,
-        vr::D_P_NOM => &mut p.nominal.d_p,
-        vr::BETA_E_NOM => &mut p.nominal.beta_e,
-        vr::V01_NOM => &mut p.nominal.v01,
-        vr::V02_NOM => &mut p.nominal.v02,
-        _ => return None,
-    })
-}
-
-fn input_slot(i: &mut ControllerInputs, vr: u32) -> Option<(&mut f64, &'static str)> {
-    Some(match vr {
-        vr::THETA_MEAS => (&mut i.theta_meas, "theta_meas"),
-        vr::P1_MEAS => (&mut i.p1_meas, "p1_meas"),
-        vr::P2_MEAS => (&mut i.p2_meas, "p2_meas"),
-        vr::THETA_REF_EXT => (&mut i.theta_ref_ext, "theta_ref_ext"),
-        _ => return None,
-    })
-}
-
-fn output_value(o: &ControllerOutputs, vr: u32) -> Option<f64> {
-    Some(match vr {
-        vr::PUMP_SPEED_CMD => o.pump_speed_cmd,
-        vr::THETA_REF => o.reference.x,
-        vr::THETA_REF_DOT => o.reference.xd,
-        vr::THETA_REF_DDOT => o.reference.xdd,
-        vr::THETA_REF_DDDOT => o.reference.xddd,
-        vr::ZETA1_HAT => o.zeta_hat[0],
-        vr::ZETA2_HAT => o.zeta_hat[1],
-        vr::ZETA3_HAT => o.zeta_hat[2],
-        vr::ZETA4_HAT => o.zeta_hat[3],
-        vr::S1 => o.s1,
-        vr::S2_HAT => o.s2_hat,
-        vr::U_R => o.u_r,
-        vr::PUMP_SPEED_UNSAT => o.pump_speed_unsat,
-        vr::INNOVATION => o.innovation,
-        vr::DIFF_VELOCITY => o.diff_velocity,
-        vr::DIFF_ACCELERATION => o.diff_acceleration,
-        _ => return None,
-    })
 }
 
 /// The value behind an Integer code, or the error naming the parameter and the codes its
@@ -165,8 +98,13 @@ impl ControllerFmu {
         sample_at(position) == Some(c.samples() as f64)
     }
 
+    /// After a set: the outputs of the instant are computed again from the new values.
+    fn variables_set(&mut self) {
+        self.cache.set(None);
+    }
+
     /// The outputs at the current communication point.
-    fn outputs(&self) -> ModelResult<ControllerOutputs> {
+    pub(crate) fn outputs(&self) -> ModelResult<ControllerOutputs> {
         if let Some(c) = &self.controller {
             if !self.at_next_sample(c) {
                 return Ok(*c
@@ -201,63 +139,6 @@ impl ControllerFmu {
     }
 }
 
-/// The accessors of one value reference, behind the slice-wise [`Model`] methods.
-impl ControllerFmu {
-    pub fn get_real(&self, vr: u32) -> ModelResult<f64> {
-        let mut inputs = self.inputs;
-        if let Some((v, _)) = input_slot(&mut inputs, vr) {
-            return Ok(*v);
-        }
-        let mut params = self.params;
-        if let Some(v) = real_param(&mut params, vr) {
-            return Ok(*v);
-        }
-        let out = self.outputs()?;
-        output_value(&out, vr)
-            .ok_or_else(|| ModelError::error(format!("no Real variable with value reference {vr}")))
-    }
-    pub fn set_real(&mut self, vr: u32, value: f64) -> ModelResult {
-        if let Some((slot, _)) = input_slot(&mut self.inputs, vr) {
-            *slot = value;
-        } else if let Some(slot) = real_param(&mut self.params, vr) {
-            // Checked with all the others at exit_initialization.
-            *slot = value;
-        } else {
-            return Err(ModelError::error(format!(
-                "Real variable with value reference {vr} cannot be set"
-            )));
-        }
-        self.cache.set(None);
-        Ok(())
-    }
-    pub fn get_integer(&self, vr: u32) -> ModelResult<i32> {
-        match vr {
-            vr::CONTROLLER => Ok(self.controller_index),
-            vr::TIMING => Ok(self.timing_index),
-            vr::REF_KIND => Ok(self.ref_kind_index),
-            vr::S2_ESTIMATOR => Ok(self.s2_estimator_index),
-            _ => Err(ModelError::error(format!(
-                "no Integer variable with value reference {vr}"
-            ))),
-        }
-    }
-    pub fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult {
-        match vr {
-            vr::CONTROLLER => self.controller_index = value,
-            vr::TIMING => self.timing_index = value,
-            vr::REF_KIND => self.ref_kind_index = value,
-            vr::S2_ESTIMATOR => self.s2_estimator_index = value,
-            _ => {
-                return Err(ModelError::error(format!(
-                    "no Integer variable with value reference {vr}"
-                )));
-            }
-        }
-        self.cache.set(None);
-        Ok(())
-    }
-}
-
 impl Model for ControllerFmu {
     fn info() -> &'static ModelInfo {
         &INFO
@@ -278,10 +159,7 @@ impl Model for ControllerFmu {
             cache: Cell::new(None),
         }
     }
-    fmi2::scalar_accessors! {
-        Float64 => get_real, set_real;
-        Int32 => get_integer, set_integer;
-    }
+    fmi_model::bound_accessors!(after_set = variables_set);
 
     fn enter_initialization(
         &mut self,
@@ -354,6 +232,8 @@ impl Model for ControllerFmu {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::variables::vr;
+    use fmi_model::OneValue;
     use model_description::{Causality, VarType};
 
     /// What the adapter does after `new()`: every parameter and input gets its start value.

@@ -1,6 +1,10 @@
 //! The variable table of `ehra_controller.fmu` (SPEC §4): the single source of truth from which
-//! the modelDescription.xml and the GUID are rendered, and against which get/set dispatch.
-//! Start values of parameters are those of [`ControllerParams::DEFAULT`].
+//! the modelDescription.xml and the GUID are rendered. Each variable is declared once, in
+//! [`fmi_model::variables!`]: its value reference (the `vr` constant), its table entry and its
+//! binding to [`ControllerFmu`] — the field an input or parameter is read from and written to
+//! (`set(inputs.theta_meas)`, `set(params.pid.kp)`, `set(controller_index)`), or the output it
+//! is read from (`get(outputs.zeta_hat[1])`). The get/set dispatch of `fmu.rs` is generated from
+//! those bindings. Start values of parameters are those of [`ControllerParams::DEFAULT`].
 //!
 //! The choices (`controller`, `timing`, `ref_kind`, `s2_estimator`) are Integer parameters with
 //! min/max and their codes in the description, not Enumerations: libcosim exposes no
@@ -10,66 +14,8 @@ use model_description::{
     DefaultExperiment, ModelCapabilities, ModelInfo, STANDARD_LOG_CATEGORIES, ScalarVariable as V,
 };
 
+use crate::fmu::ControllerFmu;
 use crate::params::ControllerParams;
-
-/// Value references. Inputs 1–9, outputs 10–99, parameters 100–199.
-pub mod vr {
-    pub const THETA_MEAS: u32 = 1;
-    pub const P1_MEAS: u32 = 2;
-    pub const P2_MEAS: u32 = 3;
-    pub const THETA_REF_EXT: u32 = 4;
-
-    pub const PUMP_SPEED_CMD: u32 = 10;
-    pub const THETA_REF: u32 = 11;
-    pub const THETA_REF_DOT: u32 = 12;
-    pub const THETA_REF_DDOT: u32 = 13;
-    pub const THETA_REF_DDDOT: u32 = 14;
-    pub const ZETA1_HAT: u32 = 15;
-    pub const ZETA2_HAT: u32 = 16;
-    pub const ZETA3_HAT: u32 = 17;
-    pub const ZETA4_HAT: u32 = 18;
-    pub const S1: u32 = 19;
-    pub const S2_HAT: u32 = 20;
-    pub const U_R: u32 = 21;
-    pub const PUMP_SPEED_UNSAT: u32 = 22;
-    pub const INNOVATION: u32 = 23;
-    pub const DIFF_VELOCITY: u32 = 24;
-    pub const DIFF_ACCELERATION: u32 = 25;
-
-    pub const CONTROLLER: u32 = 100;
-    pub const TS: u32 = 101;
-    pub const REF_KIND: u32 = 102;
-    pub const REF_AMPLITUDE: u32 = 103;
-    pub const REF_FREQUENCY: u32 = 104;
-    pub const REF_OFFSET: u32 = 105;
-    pub const REF_STEP_TIME: u32 = 106;
-    pub const REF_RISE_TIME: u32 = 107;
-    pub const REF_FILTER_TAU: u32 = 108;
-    pub const TIMING: u32 = 109;
-    pub const KP: u32 = 110;
-    pub const KI: u32 = 111;
-    pub const KD: u32 = 112;
-    pub const N_D: u32 = 113;
-    pub const C0: u32 = 120;
-    pub const C1: u32 = 121;
-    pub const K3: u32 = 122;
-    pub const ETA: u32 = 123;
-    pub const T_HOSMC: u32 = 124;
-    pub const S2_ESTIMATOR: u32 = 125;
-    pub const ALPHA0: u32 = 130;
-    pub const LAMBDA1: u32 = 131;
-    pub const LAMBDA2: u32 = 132;
-    pub const LAMBDA3: u32 = 133;
-    pub const LAMBDA4: u32 = 134;
-    pub const DIFF_TAU: u32 = 135;
-    pub const U_MAX: u32 = 140;
-    pub const J_NOM: u32 = 150;
-    pub const D_R_NOM: u32 = 151;
-    pub const D_P_NOM: u32 = 152;
-    pub const BETA_E_NOM: u32 = 153;
-    pub const V01_NOM: u32 = 154;
-    pub const V02_NOM: u32 = 155;
-}
 
 use vr::*;
 
@@ -93,363 +39,143 @@ const FROM_STATE: &[u32] = &[];
 const D: ControllerParams = ControllerParams::DEFAULT;
 
 /// A choice among codes: an Integer parameter with its range and the codes in its description.
-const fn code(name: &'static str, vr: u32, start: i32, max: i32, describe: &'static str) -> V {
-    V::integer(name, vr)
-        .parameter()
+const fn code(v: V, start: i32, max: i32, describe: &'static str) -> V {
+    v.parameter()
         .start_int(start)
         .range_int(1, max)
         .describe(describe)
 }
 
-const fn input(name: &'static str, vr: u32, unit: &'static str, describe: &'static str) -> V {
-    V::real(name, vr).input().unit(unit).start(0.0).describe(describe)
+const fn input(v: V, unit: &'static str, describe: &'static str) -> V {
+    v.input().unit(unit).start(0.0).describe(describe)
 }
 
-const fn output(
-    name: &'static str,
-    vr: u32,
-    unit: &'static str,
-    deps: &'static [u32],
-    describe: &'static str,
-) -> V {
-    V::real(name, vr)
-        .output()
-        .unit(unit)
-        .depends_on(deps)
-        .describe(describe)
+const fn output(v: V, unit: &'static str, deps: &'static [u32], describe: &'static str) -> V {
+    v.output().unit(unit).depends_on(deps).describe(describe)
 }
 
-const fn param(name: &'static str, vr: u32, start: f64, describe: &'static str) -> V {
-    V::real(name, vr).parameter().start(start).describe(describe)
+const fn param(v: V, start: f64, describe: &'static str) -> V {
+    v.parameter().start(start).describe(describe)
 }
 
-const fn param_u(name: &'static str, vr: u32, start: f64, unit: &'static str, describe: &'static str) -> V {
-    param(name, vr, start, describe).unit(unit)
+const fn param_u(v: V, start: f64, unit: &'static str, describe: &'static str) -> V {
+    param(v, start, describe).unit(unit)
 }
 
-pub const VARIABLES: &[V] = &[
-    input(
-        "theta_meas",
-        THETA_MEAS,
-        "rad",
-        "Measured shaft angle y_k (encoder)",
-    ),
-    input(
-        "p1_meas",
-        P1_MEAS,
-        "Pa",
-        "Measured chamber 1 pressure (accepted, not used by the laws)",
-    ),
-    input(
-        "p2_meas",
-        P2_MEAS,
-        "Pa",
-        "Measured chamber 2 pressure (accepted, not used by the laws)",
-    ),
-    input(
-        "theta_ref_ext",
-        THETA_REF_EXT,
-        "rad",
-        "External reference angle (used when ref_kind = External)",
-    ),
-    output(
-        "pump_speed_cmd",
-        PUMP_SPEED_CMD,
-        "rad/s",
-        FROM_MEASUREMENT_AND_REFERENCE,
-        "Pump speed command u_k, saturated at u_max, held until the next sample",
-    ),
-    output(
-        "theta_ref",
-        THETA_REF,
-        "rad",
-        FROM_REFERENCE,
-        "Reference angle x1d(t_k)",
-    ),
-    output(
-        "theta_ref_dot",
-        THETA_REF_DOT,
-        "rad/s",
-        FROM_REFERENCE,
-        "Reference velocity x1d'",
-    ),
-    output(
-        "theta_ref_ddot",
-        THETA_REF_DDOT,
-        "rad/s2",
-        FROM_REFERENCE,
-        "Reference acceleration x1d''",
-    ),
-    output(
-        "theta_ref_dddot",
-        THETA_REF_DDDOT,
-        "rad/s3",
-        FROM_REFERENCE,
-        "Reference jerk x1d'''",
-    ),
-    output(
-        "zeta1_hat",
-        ZETA1_HAT,
-        "rad",
-        FROM_MEASUREMENT,
-        "EHGO estimate of the angle",
-    ),
-    output(
-        "zeta2_hat",
-        ZETA2_HAT,
-        "rad/s",
-        FROM_MEASUREMENT,
-        "EHGO estimate of the angular velocity",
-    ),
-    output(
-        "zeta3_hat",
-        ZETA3_HAT,
-        "rad/s2",
-        FROM_MEASUREMENT,
-        "EHGO estimate of the angular acceleration x34 + d1",
-    ),
-    output(
-        "zeta4_hat",
-        ZETA4_HAT,
-        "rad/s3",
-        FROM_MEASUREMENT,
-        "EHGO estimate of the lumped disturbance",
-    ),
-    output(
-        "s1",
-        S1,
-        "rad/s2",
-        FROM_MEASUREMENT_AND_REFERENCE,
-        "Sliding surface s1 = c0*e1 + c1*e2 + e3 of the active law's states",
-    ),
-    output(
-        "s2_hat",
-        S2_HAT,
-        "rad/s3",
-        FROM_MEASUREMENT_AND_REFERENCE,
-        "Estimate of s2 = s1' + k3*s1 by the chosen s2_estimator",
-    ),
-    output(
-        "u_r",
-        U_R,
-        "rad/s3",
-        FROM_STATE,
-        "HOSMC switching state u_r (zero for the other laws)",
-    ),
-    output(
-        "pump_speed_unsat",
-        PUMP_SPEED_UNSAT,
-        "rad/s",
-        FROM_MEASUREMENT_AND_REFERENCE,
-        "Pump speed command before saturation",
-    ),
-    output(
-        "innovation",
-        INNOVATION,
-        "rad",
-        FROM_MEASUREMENT,
-        "EHGO innovation y_k - prior angle estimate",
-    ),
-    output(
-        "diff_velocity",
-        DIFF_VELOCITY,
-        "rad/s",
-        FROM_MEASUREMENT,
-        "Model-free differentiator velocity (the SMC's state)",
-    ),
-    output(
-        "diff_acceleration",
-        DIFF_ACCELERATION,
-        "rad/s2",
-        FROM_MEASUREMENT,
-        "Model-free differentiator acceleration (the SMC's state)",
-    ),
-    code(
-        "controller",
-        CONTROLLER,
-        D.kind as i32,
-        4,
-        "Control law: 1 PID (filtered derivative, conditional-integration anti-windup), 2 SMC (model-free differentiator, no observer), 3 SMC_EHGO (sliding mode with the extended high-gain observer), 4 HOSMC_EHGO (higher-order sliding mode with the EHGO, the paper's proposal)",
-    ),
-    code(
-        "timing",
-        TIMING,
-        D.timing as i32,
-        2,
-        "When a command reaches the pump: 1 zero_delay (u_k computed from theta_meas at t_k and output at t_k, the paper's), 2 one_sample_delay (the command output at t_k was computed from theta_meas at t_(k-1) and is held one period: no output depends on a current input, so every master computes the same loop)",
-    ),
-    param_u(
-        "Ts",
-        TS,
-        D.ts,
-        "s",
-        "Sampling period; any communication step is accepted (samples at t0 + k*Ts with the inputs as set for the step that reaches them)",
-    ),
-    code(
-        "ref_kind",
-        REF_KIND,
-        D.reference.kind as i32,
-        3,
-        "Reference: 1 Sine (ref_amplitude*sin(2*pi*ref_frequency*t) + ref_offset), 2 Step (septic smooth step from ref_offset by ref_amplitude at ref_step_time over ref_rise_time), 3 External (theta_ref_ext through the filter 1/(ref_filter_tau*s + 1)^4)",
-    ),
-    param_u(
-        "ref_amplitude",
-        REF_AMPLITUDE,
-        D.reference.amplitude,
-        "rad",
-        "Sine amplitude, or step height",
-    ),
-    param_u(
-        "ref_frequency",
-        REF_FREQUENCY,
-        D.reference.frequency,
-        "Hz",
-        "Sine frequency",
-    ),
-    param_u(
-        "ref_offset",
-        REF_OFFSET,
-        D.reference.offset,
-        "rad",
-        "Sine offset, or value before the step",
-    ),
-    param_u(
-        "ref_step_time",
-        REF_STEP_TIME,
-        D.reference.step_time,
-        "s",
-        "Start of the step rise",
-    ),
-    param_u(
-        "ref_rise_time",
-        REF_RISE_TIME,
-        D.reference.rise_time,
-        "s",
-        "Duration of the smooth step rise",
-    ),
-    param_u(
-        "ref_filter_tau",
-        REF_FILTER_TAU,
-        D.reference.filter_tau,
-        "s",
-        "Time constant of the external-reference filter 1/(tau*s + 1)^4",
-    ),
-    param_u("Kp", KP, D.pid.kp, "1/s", "PID proportional gain [(rad/s)/rad]"),
-    param_u("Ki", KI, D.pid.ki, "1/s2", "PID integral gain [(rad/s)/(rad*s)]"),
-    param_u("Kd", KD, D.pid.kd, "1", "PID derivative gain [(rad/s)/(rad/s)]"),
-    param_u("N_d", N_D, D.pid.n_d, "1/s", "PID derivative filter bandwidth"),
-    param_u(
-        "c0",
-        C0,
-        D.surface.c0,
-        "1/s2",
-        "Surface gain c0 (p^2 + c1 p + c0 Hurwitz)",
-    ),
-    param_u("c1", C1, D.surface.c1, "1/s", "Surface gain c1"),
-    param_u(
-        "k3",
-        K3,
-        D.surface.k3,
-        "1/s",
-        "Gain k3 of s2 = s1' + k3*s1 and of u_eq",
-    ),
-    param_u(
-        "eta",
-        ETA,
-        D.eta,
-        "rad/s3",
-        "Switching gain eta = eta0 + eta1 + eta2",
-    ),
-    param_u(
-        "T_hosmc",
-        T_HOSMC,
-        D.t_hosmc,
-        "1/s",
-        "HOSMC rate T of u_r' = -T*u_r + v (the pole of u_r sits at -T; 1/T is its time constant)",
-    ),
-    code(
-        "s2_estimator",
-        S2_ESTIMATOR,
-        D.s2_estimator as i32,
-        2,
-        "HOSMC s2 estimate: 1 Innovation (s2_hat = u_r + (M3/Ts)*innovation), 2 FiniteDifference (s2_hat = (s1_k - s1_(k-1))/Ts + k3*s1_k)",
-    ),
-    param_u(
-        "alpha0",
-        ALPHA0,
-        D.alpha0,
-        "1/s",
-        "EHGO bandwidth (continuous error poles at -alpha0)",
-    ),
-    param(
-        "lambda1",
-        LAMBDA1,
-        D.lambda[0],
-        "EHGO polynomial coefficient lambda1",
-    ),
-    param(
-        "lambda2",
-        LAMBDA2,
-        D.lambda[1],
-        "EHGO polynomial coefficient lambda2",
-    ),
-    param(
-        "lambda3",
-        LAMBDA3,
-        D.lambda[2],
-        "EHGO polynomial coefficient lambda3",
-    ),
-    param(
-        "lambda4",
-        LAMBDA4,
-        D.lambda[3],
-        "EHGO polynomial coefficient lambda4",
-    ),
-    param_u(
-        "diff_tau",
-        DIFF_TAU,
-        D.diff_tau,
-        "s",
-        "Time constant of the SMC's model-free differentiator",
-    ),
-    param_u("u_max", U_MAX, D.u_max, "rad/s", "Pump speed limit (3000 rpm)"),
-    param_u("J_nom", J_NOM, D.nominal.j, "kg.m2", "Nominal load inertia"),
-    param_u(
-        "D_R_nom",
-        D_R_NOM,
-        D.nominal.d_r,
-        "m3/rad",
-        "Nominal actuator displacement",
-    ),
-    param_u(
-        "D_p_nom",
-        D_P_NOM,
-        D.nominal.d_p,
-        "m3/rad",
-        "Nominal pump displacement",
-    ),
-    param_u(
-        "beta_e_nom",
-        BETA_E_NOM,
-        D.nominal.beta_e,
-        "Pa",
-        "Nominal effective bulk modulus",
-    ),
-    param_u(
-        "V01_nom",
-        V01_NOM,
-        D.nominal.v01,
-        "m3",
-        "Nominal chamber 1 volume at theta = 0",
-    ),
-    param_u(
-        "V02_nom",
-        V02_NOM,
-        D.nominal.v02,
-        "m3",
-        "Nominal chamber 2 volume at theta = 0",
-    ),
-];
+fmi_model::variables! {
+    model: ControllerFmu;
+    /// Value references. Inputs 1–9, outputs 10–99, parameters 100–199.
+    pub mod vr;
+    /// Every variable of the controller FMU.
+    pub const VARIABLES;
+
+    real THETA_MEAS = 1, "theta_meas", set(inputs.theta_meas),
+        |v| input(v, "rad", "Measured shaft angle y_k (encoder)");
+    real P1_MEAS = 2, "p1_meas", set(inputs.p1_meas),
+        |v| input(v, "Pa", "Measured chamber 1 pressure (accepted, not used by the laws)");
+    real P2_MEAS = 3, "p2_meas", set(inputs.p2_meas),
+        |v| input(v, "Pa", "Measured chamber 2 pressure (accepted, not used by the laws)");
+    real THETA_REF_EXT = 4, "theta_ref_ext", set(inputs.theta_ref_ext),
+        |v| input(v, "rad", "External reference angle (used when ref_kind = External)");
+    real PUMP_SPEED_CMD = 10, "pump_speed_cmd", get(outputs.pump_speed_cmd),
+        |v| output(v, "rad/s", FROM_MEASUREMENT_AND_REFERENCE, "Pump speed command u_k, saturated at u_max, held until the next sample");
+    real THETA_REF = 11, "theta_ref", get(outputs.reference.x),
+        |v| output(v, "rad", FROM_REFERENCE, "Reference angle x1d(t_k)");
+    real THETA_REF_DOT = 12, "theta_ref_dot", get(outputs.reference.xd),
+        |v| output(v, "rad/s", FROM_REFERENCE, "Reference velocity x1d'");
+    real THETA_REF_DDOT = 13, "theta_ref_ddot", get(outputs.reference.xdd),
+        |v| output(v, "rad/s2", FROM_REFERENCE, "Reference acceleration x1d''");
+    real THETA_REF_DDDOT = 14, "theta_ref_dddot", get(outputs.reference.xddd),
+        |v| output(v, "rad/s3", FROM_REFERENCE, "Reference jerk x1d'''");
+    real ZETA1_HAT = 15, "zeta1_hat", get(outputs.zeta_hat[0]),
+        |v| output(v, "rad", FROM_MEASUREMENT, "EHGO estimate of the angle");
+    real ZETA2_HAT = 16, "zeta2_hat", get(outputs.zeta_hat[1]),
+        |v| output(v, "rad/s", FROM_MEASUREMENT, "EHGO estimate of the angular velocity");
+    real ZETA3_HAT = 17, "zeta3_hat", get(outputs.zeta_hat[2]),
+        |v| output(v, "rad/s2", FROM_MEASUREMENT, "EHGO estimate of the angular acceleration x34 + d1");
+    real ZETA4_HAT = 18, "zeta4_hat", get(outputs.zeta_hat[3]),
+        |v| output(v, "rad/s3", FROM_MEASUREMENT, "EHGO estimate of the lumped disturbance");
+    real S1 = 19, "s1", get(outputs.s1),
+        |v| output(v, "rad/s2", FROM_MEASUREMENT_AND_REFERENCE, "Sliding surface s1 = c0*e1 + c1*e2 + e3 of the active law's states");
+    real S2_HAT = 20, "s2_hat", get(outputs.s2_hat),
+        |v| output(v, "rad/s3", FROM_MEASUREMENT_AND_REFERENCE, "Estimate of s2 = s1' + k3*s1 by the chosen s2_estimator");
+    real U_R = 21, "u_r", get(outputs.u_r),
+        |v| output(v, "rad/s3", FROM_STATE, "HOSMC switching state u_r (zero for the other laws)");
+    real PUMP_SPEED_UNSAT = 22, "pump_speed_unsat", get(outputs.pump_speed_unsat),
+        |v| output(v, "rad/s", FROM_MEASUREMENT_AND_REFERENCE, "Pump speed command before saturation");
+    real INNOVATION = 23, "innovation", get(outputs.innovation),
+        |v| output(v, "rad", FROM_MEASUREMENT, "EHGO innovation y_k - prior angle estimate");
+    real DIFF_VELOCITY = 24, "diff_velocity", get(outputs.diff_velocity),
+        |v| output(v, "rad/s", FROM_MEASUREMENT, "Model-free differentiator velocity (the SMC's state)");
+    real DIFF_ACCELERATION = 25, "diff_acceleration", get(outputs.diff_acceleration),
+        |v| output(v, "rad/s2", FROM_MEASUREMENT, "Model-free differentiator acceleration (the SMC's state)");
+    integer CONTROLLER = 100, "controller", set(controller_index),
+        |v| code(v, D.kind as i32, 4, "Control law: 1 PID (filtered derivative, conditional-integration anti-windup), 2 SMC (model-free differentiator, no observer), 3 SMC_EHGO (sliding mode with the extended high-gain observer), 4 HOSMC_EHGO (higher-order sliding mode with the EHGO, the paper's proposal)");
+    integer TIMING = 109, "timing", set(timing_index),
+        |v| code(v, D.timing as i32, 2, "When a command reaches the pump: 1 zero_delay (u_k computed from theta_meas at t_k and output at t_k, the paper's), 2 one_sample_delay (the command output at t_k was computed from theta_meas at t_(k-1) and is held one period: no output depends on a current input, so every master computes the same loop)");
+    real TS = 101, "Ts", set(params.ts),
+        |v| param_u(v, D.ts, "s", "Sampling period; any communication step is accepted (samples at t0 + k*Ts with the inputs as set for the step that reaches them)");
+    integer REF_KIND = 102, "ref_kind", set(ref_kind_index),
+        |v| code(v, D.reference.kind as i32, 3, "Reference: 1 Sine (ref_amplitude*sin(2*pi*ref_frequency*t) + ref_offset), 2 Step (septic smooth step from ref_offset by ref_amplitude at ref_step_time over ref_rise_time), 3 External (theta_ref_ext through the filter 1/(ref_filter_tau*s + 1)^4)");
+    real REF_AMPLITUDE = 103, "ref_amplitude", set(params.reference.amplitude),
+        |v| param_u(v, D.reference.amplitude, "rad", "Sine amplitude, or step height");
+    real REF_FREQUENCY = 104, "ref_frequency", set(params.reference.frequency),
+        |v| param_u(v, D.reference.frequency, "Hz", "Sine frequency");
+    real REF_OFFSET = 105, "ref_offset", set(params.reference.offset),
+        |v| param_u(v, D.reference.offset, "rad", "Sine offset, or value before the step");
+    real REF_STEP_TIME = 106, "ref_step_time", set(params.reference.step_time),
+        |v| param_u(v, D.reference.step_time, "s", "Start of the step rise");
+    real REF_RISE_TIME = 107, "ref_rise_time", set(params.reference.rise_time),
+        |v| param_u(v, D.reference.rise_time, "s", "Duration of the smooth step rise");
+    real REF_FILTER_TAU = 108, "ref_filter_tau", set(params.reference.filter_tau),
+        |v| param_u(v, D.reference.filter_tau, "s", "Time constant of the external-reference filter 1/(tau*s + 1)^4");
+    real KP = 110, "Kp", set(params.pid.kp),
+        |v| param_u(v, D.pid.kp, "1/s", "PID proportional gain [(rad/s)/rad]");
+    real KI = 111, "Ki", set(params.pid.ki),
+        |v| param_u(v, D.pid.ki, "1/s2", "PID integral gain [(rad/s)/(rad*s)]");
+    real KD = 112, "Kd", set(params.pid.kd),
+        |v| param_u(v, D.pid.kd, "1", "PID derivative gain [(rad/s)/(rad/s)]");
+    real N_D = 113, "N_d", set(params.pid.n_d),
+        |v| param_u(v, D.pid.n_d, "1/s", "PID derivative filter bandwidth");
+    real C0 = 120, "c0", set(params.surface.c0),
+        |v| param_u(v, D.surface.c0, "1/s2", "Surface gain c0 (p^2 + c1 p + c0 Hurwitz)");
+    real C1 = 121, "c1", set(params.surface.c1),
+        |v| param_u(v, D.surface.c1, "1/s", "Surface gain c1");
+    real K3 = 122, "k3", set(params.surface.k3),
+        |v| param_u(v, D.surface.k3, "1/s", "Gain k3 of s2 = s1' + k3*s1 and of u_eq");
+    real ETA = 123, "eta", set(params.eta),
+        |v| param_u(v, D.eta, "rad/s3", "Switching gain eta = eta0 + eta1 + eta2");
+    real T_HOSMC = 124, "T_hosmc", set(params.t_hosmc),
+        |v| param_u(v, D.t_hosmc, "1/s", "HOSMC rate T of u_r' = -T*u_r + v (the pole of u_r sits at -T; 1/T is its time constant)");
+    integer S2_ESTIMATOR = 125, "s2_estimator", set(s2_estimator_index),
+        |v| code(v, D.s2_estimator as i32, 2, "HOSMC s2 estimate: 1 Innovation (s2_hat = u_r + (M3/Ts)*innovation), 2 FiniteDifference (s2_hat = (s1_k - s1_(k-1))/Ts + k3*s1_k)");
+    real ALPHA0 = 130, "alpha0", set(params.alpha0),
+        |v| param_u(v, D.alpha0, "1/s", "EHGO bandwidth (continuous error poles at -alpha0)");
+    real LAMBDA1 = 131, "lambda1", set(params.lambda[0]),
+        |v| param(v, D.lambda[0], "EHGO polynomial coefficient lambda1");
+    real LAMBDA2 = 132, "lambda2", set(params.lambda[1]),
+        |v| param(v, D.lambda[1], "EHGO polynomial coefficient lambda2");
+    real LAMBDA3 = 133, "lambda3", set(params.lambda[2]),
+        |v| param(v, D.lambda[2], "EHGO polynomial coefficient lambda3");
+    real LAMBDA4 = 134, "lambda4", set(params.lambda[3]),
+        |v| param(v, D.lambda[3], "EHGO polynomial coefficient lambda4");
+    real DIFF_TAU = 135, "diff_tau", set(params.diff_tau),
+        |v| param_u(v, D.diff_tau, "s", "Time constant of the SMC's model-free differentiator");
+    real U_MAX = 140, "u_max", set(params.u_max),
+        |v| param_u(v, D.u_max, "rad/s", "Pump speed limit (3000 rpm)");
+    real J_NOM = 150, "J_nom", set(params.nominal.j),
+        |v| param_u(v, D.nominal.j, "kg.m2", "Nominal load inertia");
+    real D_R_NOM = 151, "D_R_nom", set(params.nominal.d_r),
+        |v| param_u(v, D.nominal.d_r, "m3/rad", "Nominal actuator displacement");
+    real D_P_NOM = 152, "D_p_nom", set(params.nominal.d_p),
+        |v| param_u(v, D.nominal.d_p, "m3/rad", "Nominal pump displacement");
+    real BETA_E_NOM = 153, "beta_e_nom", set(params.nominal.beta_e),
+        |v| param_u(v, D.nominal.beta_e, "Pa", "Nominal effective bulk modulus");
+    real V01_NOM = 154, "V01_nom", set(params.nominal.v01),
+        |v| param_u(v, D.nominal.v01, "m3", "Nominal chamber 1 volume at theta = 0");
+    real V02_NOM = 155, "V02_nom", set(params.nominal.v02),
+        |v| param_u(v, D.nominal.v02, "m3", "Nominal chamber 2 volume at theta = 0");
+}
 
 pub static INFO: ModelInfo = ModelInfo {
     model_name: "EHRA controller",

@@ -31,9 +31,10 @@ use crate::variables::{INFO, vr};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PlantFmu {
-    params: PlantParams,
-    pump_speed_cmd: f64,
-    payload_force: f64,
+    // The fields the variable table binds to (`crate::variables`).
+    pub(crate) params: PlantParams,
+    pub(crate) pump_speed_cmd: f64,
+    pub(crate) payload_force: f64,
     start_time: f64,
     /// `None` until `exit_initialization` succeeds.
     plant: Option<Plant>,
@@ -46,90 +47,9 @@ pub struct PlantFmu {
     jacobian: OnceCell<Partials>,
 }
 
-/// The Real parameter behind a value reference.
-fn real_param(p: &mut PlantParams, vr: u32) -> Option<&mut f64> {
-    Some(match vr {
-        vr::D_P => &mut p.d_p,
-        vr::D_R => &mut p.d_r,
-        vr::J => &mut p.j,
-        vr::BETA_E => &mut p.beta_e,
-        vr::K_LK => &mut p.k_lk,
-        vr::B => &mut p.b,
-        vr::T_C => &mut p.t_c,
-        vr::V_C => &mut p.v_c,
-        vr::R => &mut p.r,
-        vr::V01 => &mut p.v01,
-        vr::V02 => &mut p.v02,
-        vr::P_T => &mut p.p_t,
-        vr::P_CR => &mut p.p_cr,
-        vr::K_CV => &mut p.k_cv,
-        vr::P_SET => &mut p.p_set,
-        vr::K_RV => &mut p.k_rv,
-        vr::THETA_MAX => &mut p.theta_max,
-        vr::U_MAX => &mut p.u_max,
-        vr::SIGMA_THETA => &mut p.sigma_theta,
-        vr::SIGMA_P => &mut p.sigma_p,
-        vr::THETA0 => &mut p.theta0,
-        vr::K_ES => &mut p.k_es,
-        vr::C_ES => &mut p.c_es,
-        vr::EPS_POS => &mut p.eps_pos,
-        vr::SENSOR_PERIOD => &mut p.sensor_period,
-        vr::SOLVER_REL_TOL => &mut p.solver_rel_tol,
-        vr::SOLVER_ABS_TOL_THETA => &mut p.solver_abs_tol_theta,
-        vr::SOLVER_ABS_TOL_OMEGA => &mut p.solver_abs_tol_omega,
-        vr::SOLVER_ABS_TOL_P => &mut p.solver_abs_tol_p,
-        vr::SOLVER_MAX_STEP => &mut p.solver_max_step,
-        vr::J_NOM => &mut p.nominal.j,
-        vr::D_R_NOM => &mut p.nominal.d_r,
-        vr::D_P_NOM => &mut p.nominal.d_p,
-        vr::BETA_E_NOM => &mut p.nominal.beta_e,
-        vr::V01_NOM => &mut p.nominal.v01,
-        vr::V02_NOM => &mut p.nominal.v02,
-        _ => return None,
-    })
-}
-
-/// The Integer parameter behind a value reference.
-fn integer_param(p: &mut PlantParams, vr: u32) -> Option<&mut i32> {
-    Some(match vr {
-        vr::ENC_COUNTS => &mut p.enc_counts,
-        vr::SEED => &mut p.seed,
-        vr::SOLVER_MAX_SUBSTEPS => &mut p.solver_max_substeps,
-        _ => return None,
-    })
-}
-
-/// The field of [`PlantOutputs`] behind an output's value reference.
-fn output_field(vr: u32) -> Option<fn(&PlantOutputs) -> f64> {
-    let field: fn(&PlantOutputs) -> f64 = match vr {
-        vr::THETA_MEAS => |o| o.theta_meas,
-        vr::P1_MEAS => |o| o.p1_meas,
-        vr::P2_MEAS => |o| o.p2_meas,
-        vr::THETA => |o| o.theta,
-        vr::OMEGA => |o| o.omega,
-        vr::P1 => |o| o.p1,
-        vr::P2 => |o| o.p2,
-        vr::LOAD_TORQUE => |o| o.load_torque,
-        vr::ZETA4 => |o| o.zeta4,
-        vr::Q_CHECK1 => |o| o.q_check1,
-        vr::Q_CHECK2 => |o| o.q_check2,
-        vr::Q_RELIEF1 => |o| o.q_relief1,
-        vr::Q_RELIEF2 => |o| o.q_relief2,
-        _ => return None,
-    };
-    Some(field)
-}
-
-/// The index into the state vector of a state derivative's value reference.
-fn derivative_index(vr: u32) -> Option<usize> {
-    match vr {
-        vr::DER_THETA => Some(0),
-        vr::DER_OMEGA => Some(1),
-        vr::DER_P1 => Some(2),
-        vr::DER_P2 => Some(3),
-        _ => None,
-    }
-}
+// The Jacobian's rows and columns by value reference stay here, beside `crate::jacobian`: they are
+// not bindings of a variable to a field (a state's row is a unit row, a sampled output's a zero
+// row), so the table's `get`/`set` bindings do not describe them.
 
 /// The column of the Jacobian of a known's value reference (a state or an input).
 fn known_column(vr: u32) -> Option<usize> {
@@ -186,10 +106,6 @@ fn column_of(vr: u32) -> ModelResult<usize> {
             "value reference {vr} is not a continuous state or input of the plant"
         ))
     })
-}
-
-fn unknown(kind: &str, vr: u32) -> ModelError {
-    ModelError::error(format!("no {kind} variable with value reference {vr}"))
 }
 
 impl PlantFmu {
@@ -251,7 +167,27 @@ impl PlantFmu {
         Ok(self.jacobian.get_or_init(|| j))
     }
 
-    fn outputs(&self) -> ModelResult<PlantOutputs> {
+    /// After a set: the inputs reach the plant, and what was computed from the old values goes.
+    fn variables_set(&mut self) {
+        self.invalidate();
+        if let Some(plant) = &mut self.plant {
+            plant.set_pump_speed_cmd(self.pump_speed_cmd);
+            plant.set_payload_force(self.payload_force);
+        }
+    }
+
+    /// The state derivatives at the current time, states and inputs (the `der(…)` variables).
+    pub(crate) fn state_derivatives(&self) -> ModelResult<State> {
+        Ok(self.current()?.derivatives())
+    }
+
+    /// The event indicators at the current state (FMI 3.0's event-indicator variables).
+    pub(crate) fn event_indicator_values(&self) -> ModelResult<[f64; 2]> {
+        Ok(self.current()?.event_indicators())
+    }
+
+    /// The outputs at the current state and inputs (cached).
+    pub(crate) fn outputs(&self) -> ModelResult<PlantOutputs> {
         if let Some(out) = self.cache.get() {
             return Ok(out);
         }
@@ -262,80 +198,6 @@ impl PlantFmu {
         };
         self.cache.set(Some(out));
         Ok(out)
-    }
-}
-
-/// The accessors of one value reference, behind the slice-wise [`Model`] methods.
-impl PlantFmu {
-    pub fn get_real(&self, vr: u32) -> ModelResult<f64> {
-        match vr {
-            vr::PUMP_SPEED_CMD => return Ok(self.pump_speed_cmd),
-            vr::PAYLOAD_FORCE => return Ok(self.payload_force),
-            _ => {}
-        }
-        if let Some(field) = output_field(vr) {
-            return Ok(field(&self.outputs()?));
-        }
-        if let Some(index) = derivative_index(vr) {
-            return Ok(self.current()?.derivatives()[index]);
-        }
-        // `real_param` serves set and get: read through it on a copy.
-        let mut params = self.params.clone();
-        real_param(&mut params, vr)
-            .map(|v| *v)
-            .ok_or_else(|| unknown("Real", vr))
-    }
-    pub fn set_real(&mut self, vr: u32, value: f64) -> ModelResult {
-        self.invalidate();
-        match vr {
-            vr::PUMP_SPEED_CMD | vr::PAYLOAD_FORCE => {
-                if vr == vr::PUMP_SPEED_CMD {
-                    self.pump_speed_cmd = value;
-                    if let Some(plant) = &mut self.plant {
-                        plant.set_pump_speed_cmd(value);
-                    }
-                } else {
-                    self.payload_force = value;
-                    if let Some(plant) = &mut self.plant {
-                        plant.set_payload_force(value);
-                    }
-                }
-                Ok(())
-            }
-            _ => {
-                let slot = real_param(&mut self.params, vr).ok_or_else(|| unknown("settable Real", vr))?;
-                *slot = value;
-                Ok(())
-            }
-        }
-    }
-    pub fn get_integer(&self, vr: u32) -> ModelResult<i32> {
-        let mut params = self.params.clone();
-        integer_param(&mut params, vr)
-            .map(|v| *v)
-            .ok_or_else(|| unknown("Integer", vr))
-    }
-    pub fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult {
-        self.invalidate();
-        let slot = integer_param(&mut self.params, vr).ok_or_else(|| unknown("Integer", vr))?;
-        *slot = value;
-        Ok(())
-    }
-    pub fn get_bool(&self, vr: u32) -> ModelResult<bool> {
-        match vr {
-            vr::PAYLOAD_INERTIA => Ok(self.params.payload_inertia),
-            _ => Err(unknown("Boolean", vr)),
-        }
-    }
-    pub fn set_bool(&mut self, vr: u32, value: bool) -> ModelResult {
-        self.invalidate();
-        match vr {
-            vr::PAYLOAD_INERTIA => {
-                self.params.payload_inertia = value;
-                Ok(())
-            }
-            _ => Err(unknown("Boolean", vr)),
-        }
     }
 }
 
@@ -355,11 +217,7 @@ impl Model for PlantFmu {
             jacobian: OnceCell::new(),
         }
     }
-    fmi2::scalar_accessors! {
-        Float64 => get_real, set_real;
-        Int32 => get_integer, set_integer;
-        Boolean => get_bool, set_bool;
-    }
+    fmi_model::bound_accessors!(after_set = variables_set);
 
     fn enter_initialization(
         &mut self,
