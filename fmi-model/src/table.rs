@@ -4,7 +4,9 @@
 //! initialisation ends ([`check_ranges`]), and frame a serialised FMU state ([`frame`],
 //! [`unframe`]). `fmi2` and `fmi3` both use these, so the two versions cannot drift apart.
 
-use model_description::{BaseType, Causality, ModelInfo, ScalarVariable, VarType, Variability, checks};
+use model_description::{
+    BaseType, Causality, Initial, ModelInfo, ScalarVariable, VarType, Variability, checks,
+};
 
 use crate::Model;
 
@@ -115,6 +117,67 @@ pub fn check_ranges<M: Model>(model: &M) -> Result<(), String> {
     Ok(())
 }
 
+/// Where an instance stands, as far as setting a variable goes: what both adapters map their
+/// state to before asking [`why_not_settable`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SetPhase {
+    /// After instantiation, before initialisation.
+    Instantiated,
+    /// Initialization Mode.
+    Initialization,
+    /// Model Exchange's continuous-time mode.
+    ContinuousTime,
+    /// Any other state after initialisation (step mode, event mode, …).
+    Initialised,
+}
+
+/// Why `var` may not be set in `phase` (FMI 2.0 §2.2.7, §3.2.3, §4.2.4; FMI 3.0 §2.4.7.4 and
+/// its state tables), or `None` if it may. Both adapters word a refusal as
+/// `{function}: cannot set '{name}' now: {reason}` with this reason.
+pub fn why_not_settable(var: &ScalarVariable, phase: SetPhase) -> Option<&'static str> {
+    match (var.causality, var.variability) {
+        (_, Variability::Constant) => Some("it is a constant"),
+        (Causality::Output, _) => Some("it is an output"),
+        (Causality::CalculatedParameter, _) => Some("it is a calculated parameter"),
+        (Causality::Local, _) => Some("it is a local variable"),
+        (Causality::Independent, _) => Some("it is the independent variable"),
+        (Causality::Input, variability) => (phase == SetPhase::ContinuousTime
+            && variability != Variability::Continuous)
+            .then_some("in continuous-time mode only continuous inputs may be set"),
+        (Causality::Parameter, variability) => match phase {
+            SetPhase::Instantiated => (!matches!(var.initial, Some(Initial::Exact | Initial::Approx) | None))
+                .then_some("its initial value is calculated"),
+            SetPhase::Initialization => {
+                (!matches!(var.initial, Some(Initial::Exact) | None)).then_some("its initial is not exact")
+            }
+            _ if variability != Variability::Tunable => {
+                Some("it is a non-tunable parameter and initialisation is over")
+            }
+            SetPhase::ContinuousTime => {
+                Some("a tunable parameter may be set in event mode only, not in continuous-time mode")
+            }
+            SetPhase::Initialised => None,
+        },
+    }
+}
+
+/// The check the table makes of a value before it is set, the same in every adapter
+/// (`model_description::checks`): a Float64 input must be finite. Ranges are checked for all
+/// parameters and inputs together when initialisation ends ([`check_ranges`]).
+pub trait CheckedValue: std::fmt::Debug {
+    fn check(&self, _var: &ScalarVariable) -> Result<(), String> {
+        Ok(())
+    }
+}
+impl CheckedValue for f64 {
+    fn check(&self, var: &ScalarVariable) -> Result<(), String> {
+        checks::check_input_f64(var, *self)
+    }
+}
+impl CheckedValue for i32 {}
+impl CheckedValue for bool {}
+impl CheckedValue for &str {}
+
 fn fnv1a64(bytes: &[u8]) -> u64 {
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
@@ -216,6 +279,37 @@ pub fn unframe<'a>(bytes: &'a [u8], magic: &[u8; 8], version: u16, guid: &str) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Seen to fail with the `Tunable` guard of the parameters' arm removed (a fixed parameter
+    /// was settable after initialisation).
+    #[test]
+    fn who_may_be_set_when_is_one_rule_for_every_adapter() {
+        use SetPhase::*;
+        let fixed = ScalarVariable::real("k", 1).parameter().start(1.0);
+        let tunable = ScalarVariable::real("g", 2).tunable_parameter().start(1.0);
+        let input = ScalarVariable::real("u", 3).input().start(0.0);
+        let discrete_input = ScalarVariable::integer("n", 4).input().start_int(0);
+        let output = ScalarVariable::real("y", 5).output();
+        let reason = |v: &ScalarVariable, p| why_not_settable(v, p).unwrap_or("settable");
+        assert_eq!(reason(&fixed, Instantiated), "settable");
+        assert_eq!(reason(&fixed, Initialization), "settable");
+        assert_eq!(
+            reason(&fixed, Initialised),
+            "it is a non-tunable parameter and initialisation is over"
+        );
+        assert_eq!(reason(&tunable, Initialised), "settable");
+        assert!(reason(&tunable, ContinuousTime).contains("event mode only"));
+        assert_eq!(reason(&input, ContinuousTime), "settable");
+        assert!(reason(&discrete_input, ContinuousTime).contains("only continuous inputs"));
+        for phase in [Instantiated, Initialization, ContinuousTime, Initialised] {
+            assert_eq!(reason(&output, phase), "it is an output");
+        }
+        assert_eq!(
+            1.0f64.check(&input).and(f64::NAN.check(&input)).unwrap_err(),
+            "u = NaN: must be finite (an input)"
+        );
+        f64::NAN.check(&fixed).unwrap();
+    }
 
     /// Seen to fail with the checksum left out of `unframe`'s checks (the flipped byte passed).
     #[test]

@@ -9,12 +9,13 @@
 use std::ffi::CString;
 
 use fmi2_sys::*;
-use model_description::{BaseType, Causality, Initial, ScalarVariable, Variability, checks};
+use model_description::{BaseType, Causality, ScalarVariable};
 
 use crate::lifecycle::{Interface, LifecycleState, StateMask, allowed};
 use crate::logging::{Logger, category_of};
 use crate::lookup::VrLookup;
 use crate::model::{Log, Model, ModelError, Severity, StepOutcome};
+use fmi_model::table::{CheckedValue, SetPhase, why_not_settable};
 
 /// First field of every instance, so that a pointer that is not ours is (usually) refused.
 pub const INSTANCE_TAG: u64 = 0x4548_5241_464d_5532; // "2UMFARHE"
@@ -234,36 +235,15 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// May this variable be set in the current state? (FMI 2.0 §2.2.7 / §4.2.4.)
+    /// May this variable be set in the current state? (the one rule of `fmi_model::table`)
     fn check_settable(&mut self, function: &str, var: &ScalarVariable) -> Result<(), fmi2Status> {
-        let why_not = match (var.causality, var.variability) {
-            (_, Variability::Constant) => Some("it is a constant"),
-            (Causality::Output, _) => Some("it is an output"),
-            (Causality::CalculatedParameter, _) => Some("it is a calculated parameter"),
-            (Causality::Local, _) => Some("it is a local variable"),
-            (Causality::Independent, _) => Some("it is the independent variable"),
-            // FMI 2.0 §3.2.3: in continuous-time mode only continuous inputs may be set.
-            (Causality::Input, variability) => (self.state == LifecycleState::ContinuousTimeMode
-                && variability != Variability::Continuous)
-                .then_some("in continuous-time mode only continuous inputs may be set"),
-            (Causality::Parameter, variability) => match self.state {
-                LifecycleState::Instantiated => {
-                    (!matches!(var.initial, Some(Initial::Exact) | Some(Initial::Approx) | None))
-                        .then_some("its initial value is calculated")
-                }
-                LifecycleState::InitializationMode => (!matches!(var.initial, Some(Initial::Exact) | None))
-                    .then_some("its initial is not exact"),
-                _ if variability != Variability::Tunable => {
-                    Some("it is a non-tunable parameter and initialisation is over")
-                }
-                // Model Exchange: tunable parameters change at events only (§3.2.3).
-                LifecycleState::ContinuousTimeMode => {
-                    Some("a tunable parameter may be set in event mode only, not in continuous-time mode")
-                }
-                _ => None,
-            },
+        let phase = match self.state {
+            LifecycleState::Instantiated => SetPhase::Instantiated,
+            LifecycleState::InitializationMode => SetPhase::Initialization,
+            LifecycleState::ContinuousTimeMode => SetPhase::ContinuousTime,
+            _ => SetPhase::Initialised,
         };
-        match why_not {
+        match why_not_settable(var, phase) {
             None => Ok(()),
             Some(reason) => {
                 let message = format!("{function}: cannot set '{}' now: {reason}", var.name);
@@ -530,10 +510,10 @@ impl<M: Model> Instance<M> {
     }
 
     /// One `fmi2Set*`: the state check, then for every value reference its variable, whether it
-    /// may be set now and whether the value passes the table's checks ([`Checked`]); only then one
+    /// may be set now and whether the value passes the table's checks ([`CheckedValue`]); only then one
     /// call of the model for the whole slice, so that a refused value sets nothing.
     #[allow(clippy::too_many_arguments)]
-    fn set_with<T: Checked>(
+    fn set_with<T: CheckedValue>(
         &mut self,
         function: &str,
         mask: StateMask,
@@ -780,21 +760,6 @@ impl<M: Model> Instance<M> {
         )
     }
 }
-
-/// The check the table makes of a value before it is set (see `model_description::checks`).
-trait Checked: std::fmt::Debug {
-    fn check(&self, _var: &ScalarVariable) -> Result<(), String> {
-        Ok(())
-    }
-}
-impl Checked for f64 {
-    fn check(&self, var: &ScalarVariable) -> Result<(), String> {
-        checks::check_input_f64(var, *self)
-    }
-}
-impl Checked for i32 {}
-impl Checked for bool {}
-impl Checked for &str {}
 
 /// Values returned by the `fmi2Get*Status` family.
 #[derive(Debug, Clone, Copy, PartialEq)]

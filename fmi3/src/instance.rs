@@ -9,9 +9,9 @@
 
 use std::ffi::CString;
 
-use fmi_model::table::{VrLookup, check_ranges, fresh_model};
+use fmi_model::table::{CheckedValue, SetPhase, VrLookup, check_ranges, fresh_model, why_not_settable};
 use fmi3_sys::*;
-use model_description::{BaseType, Causality, Initial, ScalarVariable, VarType, Variability, checks};
+use model_description::{BaseType, Causality, ScalarVariable, VarType};
 
 use crate::logging::{Logger, category_of, to_cstring};
 use crate::state::{Interface, State, StateMask, allowed};
@@ -239,34 +239,15 @@ impl<M: Model> Instance<M> {
         Err(self.fail(fmi3Error, &message))
     }
 
-    /// May this variable be set in the current state? (FMI 3.0 §2.4.7.4, the state tables.)
+    /// May this variable be set in the current state? (the one rule of `fmi_model::table`)
     fn check_settable(&mut self, function: &str, var: &ScalarVariable) -> Result<(), fmi3Status> {
-        let why_not = match (var.causality, var.variability) {
-            (_, Variability::Constant) => Some("it is a constant"),
-            (Causality::Output, _) => Some("it is an output"),
-            (Causality::CalculatedParameter, _) => Some("it is a calculated parameter"),
-            (Causality::Local, _) => Some("it is a local variable"),
-            (Causality::Independent, _) => Some("it is the independent variable"),
-            (Causality::Input, variability) => (self.state == State::ContinuousTimeMode
-                && variability != Variability::Continuous)
-                .then_some("in Continuous-Time Mode only continuous inputs may be set"),
-            (Causality::Parameter, variability) => match self.state {
-                State::Instantiated => {
-                    (!matches!(var.initial, Some(Initial::Exact | Initial::Approx) | None))
-                        .then_some("its initial value is calculated")
-                }
-                State::InitializationMode => (!matches!(var.initial, Some(Initial::Exact) | None))
-                    .then_some("its initial is not exact"),
-                _ if variability != Variability::Tunable => {
-                    Some("it is a non-tunable parameter and initialisation is over")
-                }
-                State::ContinuousTimeMode => {
-                    Some("a tunable parameter may be set in Event Mode only, not in Continuous-Time Mode")
-                }
-                _ => None,
-            },
+        let phase = match self.state {
+            State::Instantiated => SetPhase::Instantiated,
+            State::InitializationMode => SetPhase::Initialization,
+            State::ContinuousTimeMode => SetPhase::ContinuousTime,
+            _ => SetPhase::Initialised,
         };
-        match why_not {
+        match why_not_settable(var, phase) {
             None => Ok(()),
             Some(reason) => {
                 let message = format!("{function}: cannot set '{}' now: {reason}", var.name);
@@ -698,7 +679,7 @@ impl<M: Model> Instance<M> {
     /// variable, whether it may be set now and whether the value passes the table's checks;
     /// only then one call of the model for the whole slice, so that a refused value sets nothing.
     #[allow(clippy::too_many_arguments)]
-    fn set_with<T: Checked>(
+    fn set_with<T: CheckedValue>(
         &mut self,
         function: &str,
         base: BaseType,
@@ -864,18 +845,3 @@ fn is_integer(t: &VarType) -> bool {
 fn is_enumeration(t: &VarType) -> bool {
     matches!(t, VarType::Enumeration { .. })
 }
-
-/// The check the table makes of a value before it is set (see `model_description::checks`).
-trait Checked: std::fmt::Debug {
-    fn check(&self, _var: &ScalarVariable) -> Result<(), String> {
-        Ok(())
-    }
-}
-impl Checked for f64 {
-    fn check(&self, var: &ScalarVariable) -> Result<(), String> {
-        checks::check_input_f64(var, *self)
-    }
-}
-impl Checked for i32 {}
-impl Checked for bool {}
-impl Checked for &str {}
