@@ -161,6 +161,15 @@ pub fn why_not_settable(var: &ScalarVariable, phase: SetPhase) -> Option<&'stati
     }
 }
 
+/// `Err("{function}: cannot set '{name}' now: {reason}")` when [`why_not_settable`] gives a
+/// reason: the message of both adapters.
+pub fn check_settable(function: &str, var: &ScalarVariable, phase: SetPhase) -> Result<(), String> {
+    match why_not_settable(var, phase) {
+        None => Ok(()),
+        Some(reason) => Err(format!("{function}: cannot set '{}' now: {reason}", var.name)),
+    }
+}
+
 /// The check the table makes of a value before it is set, the same in every adapter
 /// (`model_description::checks`): a Float64 input must be finite. Ranges are checked for all
 /// parameters and inputs together when initialisation ends ([`check_ranges`]).
@@ -309,6 +318,10 @@ mod tests {
             "u = NaN: must be finite (an input)"
         );
         f64::NAN.check(&fixed).unwrap();
+        assert_eq!(
+            check_settable("fmi2SetReal", &output, Initialised).unwrap_err(),
+            "fmi2SetReal: cannot set 'y' now: it is an output"
+        );
     }
 
     /// Seen to fail with the checksum left out of `unframe`'s checks (the flipped byte passed).

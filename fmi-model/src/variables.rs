@@ -160,53 +160,26 @@ macro_rules! variables {
         ];
 
         impl $crate::variables::Bindings for $model {
-            fn float64(&self, vr: u32) -> Option<$crate::ModelResult<f64>> {
-                match vr {
-                    $( $vr_mod::$konst => $crate::variables!(@get real, $kind, self, $bind($($path)*)), )*
-                    _ => None,
-                }
+            $crate::variables!(@pair $vr_mod [$($konst $kind $bind($($path)*))*] real, float64, float64_mut, f64);
+            $crate::variables!(@pair $vr_mod [$($konst $kind $bind($($path)*))*] integer, int32, int32_mut, i32);
+            $crate::variables!(@pair $vr_mod [$($konst $kind $bind($($path)*))*] boolean, boolean, boolean_mut, bool);
+            $crate::variables!(@pair $vr_mod [$($konst $kind $bind($($path)*))*] string, string, string_mut, String);
+        }
+    };
+
+    // The two methods of one type: every entry has an arm, those of other types give `None`.
+    (@pair $vr_mod:ident [$($konst:ident $kind:ident $bind:ident($($path:tt)*))*]
+        $want:ident, $get:ident, $place:ident, $t:ty) => {
+        fn $get(&self, vr: u32) -> Option<$crate::ModelResult<$t>> {
+            match vr {
+                $( $vr_mod::$konst => $crate::variables!(@get $want, $kind, self, $bind($($path)*)), )*
+                _ => None,
             }
-            fn float64_mut(&mut self, vr: u32) -> Option<&mut f64> {
-                match vr {
-                    $( $vr_mod::$konst => $crate::variables!(@place real, $kind, self, $bind($($path)*)), )*
-                    _ => None,
-                }
-            }
-            fn int32(&self, vr: u32) -> Option<$crate::ModelResult<i32>> {
-                match vr {
-                    $( $vr_mod::$konst => $crate::variables!(@get integer, $kind, self, $bind($($path)*)), )*
-                    _ => None,
-                }
-            }
-            fn int32_mut(&mut self, vr: u32) -> Option<&mut i32> {
-                match vr {
-                    $( $vr_mod::$konst => $crate::variables!(@place integer, $kind, self, $bind($($path)*)), )*
-                    _ => None,
-                }
-            }
-            fn boolean(&self, vr: u32) -> Option<$crate::ModelResult<bool>> {
-                match vr {
-                    $( $vr_mod::$konst => $crate::variables!(@get boolean, $kind, self, $bind($($path)*)), )*
-                    _ => None,
-                }
-            }
-            fn boolean_mut(&mut self, vr: u32) -> Option<&mut bool> {
-                match vr {
-                    $( $vr_mod::$konst => $crate::variables!(@place boolean, $kind, self, $bind($($path)*)), )*
-                    _ => None,
-                }
-            }
-            fn string(&self, vr: u32) -> Option<$crate::ModelResult<String>> {
-                match vr {
-                    $( $vr_mod::$konst => $crate::variables!(@get string, $kind, self, $bind($($path)*)), )*
-                    _ => None,
-                }
-            }
-            fn string_mut(&mut self, vr: u32) -> Option<&mut String> {
-                match vr {
-                    $( $vr_mod::$konst => $crate::variables!(@place string, $kind, self, $bind($($path)*)), )*
-                    _ => None,
-                }
+        }
+        fn $place(&mut self, vr: u32) -> Option<&mut $t> {
+            match vr {
+                $( $vr_mod::$konst => $crate::variables!(@place $want, $kind, self, $bind($($path)*)), )*
+                _ => None,
             }
         }
     };
@@ -267,83 +240,18 @@ macro_rules! variables {
 #[macro_export]
 macro_rules! bound_accessors {
     (after_set = $after:ident) => {
-        fn get_float64(&self, vrs: &[u32], values: &mut [f64]) -> $crate::ModelResult {
-            $crate::variables::get_bound(
-                self,
-                "Float64",
-                vrs,
-                values,
-                <Self as $crate::variables::Bindings>::float64,
-            )
+        $crate::bound_accessors!(@pair $after, get_float64, set_float64, f64, f64, "Float64", float64, float64_mut);
+        $crate::bound_accessors!(@pair $after, get_int32, set_int32, i32, i32, "Int32", int32, int32_mut);
+        $crate::bound_accessors!(@pair $after, get_boolean, set_boolean, bool, bool, "Boolean", boolean, boolean_mut);
+        $crate::bound_accessors!(@pair $after, get_string, set_string, String, &str, "String", string, string_mut);
+    };
+    (@pair $after:ident, $get:ident, $set:ident, $out:ty, $in:ty, $kind:literal, $value:ident, $place:ident) => {
+        fn $get(&self, vrs: &[u32], values: &mut [$out]) -> $crate::ModelResult {
+            $crate::variables::get_bound(self, $kind, vrs, values, <Self as $crate::variables::Bindings>::$value)
         }
-        fn set_float64(&mut self, vrs: &[u32], values: &[f64]) -> $crate::ModelResult {
-            let result = $crate::variables::set_bound(
-                self,
-                "Float64",
-                vrs,
-                values,
-                <Self as $crate::variables::Bindings>::float64_mut,
-            );
-            self.$after();
-            result
-        }
-        fn get_int32(&self, vrs: &[u32], values: &mut [i32]) -> $crate::ModelResult {
-            $crate::variables::get_bound(
-                self,
-                "Int32",
-                vrs,
-                values,
-                <Self as $crate::variables::Bindings>::int32,
-            )
-        }
-        fn set_int32(&mut self, vrs: &[u32], values: &[i32]) -> $crate::ModelResult {
-            let result = $crate::variables::set_bound(
-                self,
-                "Int32",
-                vrs,
-                values,
-                <Self as $crate::variables::Bindings>::int32_mut,
-            );
-            self.$after();
-            result
-        }
-        fn get_boolean(&self, vrs: &[u32], values: &mut [bool]) -> $crate::ModelResult {
-            $crate::variables::get_bound(
-                self,
-                "Boolean",
-                vrs,
-                values,
-                <Self as $crate::variables::Bindings>::boolean,
-            )
-        }
-        fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> $crate::ModelResult {
-            let result = $crate::variables::set_bound(
-                self,
-                "Boolean",
-                vrs,
-                values,
-                <Self as $crate::variables::Bindings>::boolean_mut,
-            );
-            self.$after();
-            result
-        }
-        fn get_string(&self, vrs: &[u32], values: &mut [String]) -> $crate::ModelResult {
-            $crate::variables::get_bound(
-                self,
-                "String",
-                vrs,
-                values,
-                <Self as $crate::variables::Bindings>::string,
-            )
-        }
-        fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> $crate::ModelResult {
-            let result = $crate::variables::set_bound(
-                self,
-                "String",
-                vrs,
-                values,
-                <Self as $crate::variables::Bindings>::string_mut,
-            );
+        fn $set(&mut self, vrs: &[u32], values: &[$in]) -> $crate::ModelResult {
+            let result =
+                $crate::variables::set_bound(self, $kind, vrs, values, <Self as $crate::variables::Bindings>::$place);
             self.$after();
             result
         }

@@ -15,7 +15,7 @@ use crate::lifecycle::{Interface, LifecycleState, StateMask, allowed};
 use crate::logging::{Logger, category_of};
 use crate::lookup::VrLookup;
 use crate::model::{Log, Model, ModelError, Severity, StepOutcome};
-use fmi_model::table::{CheckedValue, SetPhase, why_not_settable};
+use fmi_model::table::{CheckedValue, SetPhase, check_settable};
 
 /// First field of every instance, so that a pointer that is not ours is (usually) refused.
 pub const INSTANCE_TAG: u64 = 0x4548_5241_464d_5532; // "2UMFARHE"
@@ -243,13 +243,7 @@ impl<M: Model> Instance<M> {
             LifecycleState::ContinuousTimeMode => SetPhase::ContinuousTime,
             _ => SetPhase::Initialised,
         };
-        match why_not_settable(var, phase) {
-            None => Ok(()),
-            Some(reason) => {
-                let message = format!("{function}: cannot set '{}' now: {reason}", var.name);
-                Err(self.fail(fmi2Error, &message))
-            }
-        }
+        check_settable(function, var, phase).map_err(|message| self.fail(fmi2Error, &message))
     }
 
     fn finish(&self, outcome: Outcome) -> fmi2Status {

@@ -9,7 +9,7 @@
 
 use std::ffi::CString;
 
-use fmi_model::table::{CheckedValue, SetPhase, VrLookup, check_ranges, fresh_model, why_not_settable};
+use fmi_model::table::{CheckedValue, SetPhase, VrLookup, check_ranges, check_settable, fresh_model};
 use fmi3_sys::*;
 use model_description::{BaseType, Causality, ScalarVariable, VarType};
 
@@ -247,13 +247,7 @@ impl<M: Model> Instance<M> {
             State::ContinuousTimeMode => SetPhase::ContinuousTime,
             _ => SetPhase::Initialised,
         };
-        match why_not_settable(var, phase) {
-            None => Ok(()),
-            Some(reason) => {
-                let message = format!("{function}: cannot set '{}' now: {reason}", var.name);
-                Err(self.fail(fmi3Error, &message))
-            }
-        }
+        check_settable(function, var, phase).map_err(|message| self.fail(fmi3Error, &message))
     }
 
     /// Scalars only: `nValues` equals `nValueReferences` (FMI 3.0 §2.2.6.2 for arrays).
