@@ -171,19 +171,35 @@ pub fn check_settable(function: &str, var: &ScalarVariable, phase: SetPhase) -> 
 }
 
 /// The check the table makes of a value before it is set, the same in every adapter
-/// (`model_description::checks`): a Float64 input must be finite. Ranges are checked for all
-/// parameters and inputs together when initialisation ends ([`check_ranges`]).
+/// (`model_description::checks`): a Float64 input must be finite; once initialisation is over, a
+/// value (an input, a tunable parameter) must lie within the table's `min`/`max`. Before that,
+/// the ranges of all parameters and inputs are checked together when initialisation ends
+/// ([`check_ranges`]), so that parameters may pass through other values while they are set.
 pub trait CheckedValue: std::fmt::Debug {
-    fn check(&self, _var: &ScalarVariable) -> Result<(), String> {
+    fn check(&self, _var: &ScalarVariable, _phase: SetPhase) -> Result<(), String> {
         Ok(())
     }
 }
+const fn initialised(phase: SetPhase) -> bool {
+    matches!(phase, SetPhase::ContinuousTime | SetPhase::Initialised)
+}
 impl CheckedValue for f64 {
-    fn check(&self, var: &ScalarVariable) -> Result<(), String> {
-        checks::check_input_f64(var, *self)
+    fn check(&self, var: &ScalarVariable, phase: SetPhase) -> Result<(), String> {
+        checks::check_input_f64(var, *self)?;
+        if initialised(phase) {
+            checks::check_range_f64(var, *self)?;
+        }
+        Ok(())
     }
 }
-impl CheckedValue for i32 {}
+impl CheckedValue for i32 {
+    fn check(&self, var: &ScalarVariable, phase: SetPhase) -> Result<(), String> {
+        if initialised(phase) {
+            checks::check_range_i32(var, *self)?;
+        }
+        Ok(())
+    }
+}
 impl CheckedValue for bool {}
 impl CheckedValue for &str {}
 
@@ -290,7 +306,8 @@ mod tests {
     use super::*;
 
     /// Seen to fail with the `Tunable` guard of the parameters' arm removed (a fixed parameter
-    /// was settable after initialisation).
+    /// was settable after initialisation), and with `initialised` always false (e = 1.5 was
+    /// accepted in step mode).
     #[test]
     fn who_may_be_set_when_is_one_rule_for_every_adapter() {
         use SetPhase::*;
@@ -314,10 +331,34 @@ mod tests {
             assert_eq!(reason(&output, phase), "it is an output");
         }
         assert_eq!(
-            1.0f64.check(&input).and(f64::NAN.check(&input)).unwrap_err(),
+            1.0f64
+                .check(&input, Instantiated)
+                .and(f64::NAN.check(&input, Instantiated))
+                .unwrap_err(),
             "u = NaN: must be finite (an input)"
         );
-        f64::NAN.check(&fixed).unwrap();
+        f64::NAN.check(&fixed, Instantiated).unwrap();
+        // Ranges: at the end of initialisation for what is set before, at the set after it.
+        let bounded = ScalarVariable::real("e", 6)
+            .tunable_parameter()
+            .start(0.5)
+            .min(0.0)
+            .max(1.0);
+        let count = ScalarVariable::integer("m", 7)
+            .input()
+            .start_int(1)
+            .range_int(1, 3);
+        1.5f64.check(&bounded, Initialization).unwrap();
+        assert_eq!(
+            1.5f64.check(&bounded, Initialised).unwrap_err(),
+            "e = 1.5: must be <= 1 (its max)"
+        );
+        0.0f64.check(&bounded, Initialised).unwrap();
+        0i32.check(&count, Instantiated).unwrap();
+        assert_eq!(
+            0i32.check(&count, ContinuousTime).unwrap_err(),
+            "m = 0: must be >= 1 (its min)"
+        );
         assert_eq!(
             check_settable("fmi2SetReal", &output, Initialised).unwrap_err(),
             "fmi2SetReal: cannot set 'y' now: it is an output"

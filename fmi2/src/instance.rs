@@ -235,15 +235,19 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// May this variable be set in the current state? (the one rule of `fmi_model::table`)
-    fn check_settable(&mut self, function: &str, var: &ScalarVariable) -> Result<(), fmi2Status> {
-        let phase = match self.state {
+    /// The current state as far as setting a variable goes (`fmi_model::table::SetPhase`).
+    fn set_phase(&self) -> SetPhase {
+        match self.state {
             LifecycleState::Instantiated => SetPhase::Instantiated,
             LifecycleState::InitializationMode => SetPhase::Initialization,
             LifecycleState::ContinuousTimeMode => SetPhase::ContinuousTime,
             _ => SetPhase::Initialised,
-        };
-        check_settable(function, var, phase).map_err(|message| self.fail(fmi2Error, &message))
+        }
+    }
+
+    /// May this variable be set in the current state? (the one rule of `fmi_model::table`)
+    fn check_settable(&mut self, function: &str, var: &ScalarVariable) -> Result<(), fmi2Status> {
+        check_settable(function, var, self.set_phase()).map_err(|message| self.fail(fmi2Error, &message))
     }
 
     fn finish(&self, outcome: Outcome) -> fmi2Status {
@@ -527,7 +531,7 @@ impl<M: Model> Instance<M> {
             if let Err(s) = self.check_settable(function, var) {
                 return s;
             }
-            if let Err(reason) = value.check(var) {
+            if let Err(reason) = value.check(var, self.set_phase()) {
                 return self.fail(fmi2Error, &format!("{function}: {reason}"));
             }
             self.trace(|| format!("{function}: {} = {value:?}", var.name));

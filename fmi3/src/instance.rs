@@ -239,15 +239,19 @@ impl<M: Model> Instance<M> {
         Err(self.fail(fmi3Error, &message))
     }
 
-    /// May this variable be set in the current state? (the one rule of `fmi_model::table`)
-    fn check_settable(&mut self, function: &str, var: &ScalarVariable) -> Result<(), fmi3Status> {
-        let phase = match self.state {
+    /// The current state as far as setting a variable goes (`fmi_model::table::SetPhase`).
+    fn set_phase(&self) -> SetPhase {
+        match self.state {
             State::Instantiated => SetPhase::Instantiated,
             State::InitializationMode => SetPhase::Initialization,
             State::ContinuousTimeMode => SetPhase::ContinuousTime,
             _ => SetPhase::Initialised,
-        };
-        check_settable(function, var, phase).map_err(|message| self.fail(fmi3Error, &message))
+        }
+    }
+
+    /// May this variable be set in the current state? (the one rule of `fmi_model::table`)
+    fn check_settable(&mut self, function: &str, var: &ScalarVariable) -> Result<(), fmi3Status> {
+        check_settable(function, var, self.set_phase()).map_err(|message| self.fail(fmi3Error, &message))
     }
 
     /// Scalars only: `nValues` equals `nValueReferences` (FMI 3.0 §2.2.6.2 for arrays).
@@ -689,7 +693,7 @@ impl<M: Model> Instance<M> {
             for (&vr, value) in vrs.iter().zip(values) {
                 let var = self.variable(function, vr, base, wanted, accept)?;
                 self.check_settable(function, var)?;
-                if let Err(reason) = value.check(var) {
+                if let Err(reason) = value.check(var, self.set_phase()) {
                     return Err(self.fail(fmi3Error, &format!("{function}: {reason}")));
                 }
                 if self.logger.logs_all() {

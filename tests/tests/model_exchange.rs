@@ -320,6 +320,13 @@ fn settability_follows_the_model_exchange_states() {
         &raw,
         "cannot set 'g' now: it is a non-tunable parameter and initialisation is over",
     );
+    // After initialisation a value is checked against the table's range when it is set (before,
+    // when initialisation ends). Seen to fail with that check left to exit_initialization only.
+    let raw = MeRaw::new(&api, fmi2ModelExchange);
+    raw.initialise();
+    assert_eq!(raw.set_real("e", 1.5), fmi2Error);
+    assert_logged(&raw, "fmi2SetReal: e = 1.5: must be <= 1 (its max)");
+    assert_eq!(raw.get_real("e"), (fmi2OK, 0.7), "a refused value sets nothing");
     // Non-Real setters are not allowed in continuous-time mode at all (the state table).
     let raw = in_continuous_time(&api);
     assert_eq!(
