@@ -327,3 +327,25 @@ fn directional_and_adjoint_derivatives_agree() {
         "{err}"
     );
 }
+
+/// The table's state derivatives and FMI 3.0 event-indicator variables read what
+/// `ContinuousModel` gives, through their `get(…)` bindings. Seen to fail with the bindings of
+/// `der(omega)` and `der(p1)` swapped in `src/variables.rs`, and with the event indicators'
+/// indices swapped.
+#[test]
+fn derivative_and_event_indicator_variables_are_bound_to_the_model() {
+    let mut m = initialised(|_| {});
+    m.set_continuous_states(&[0.3, 0.2, 2e6, 1e6]).unwrap();
+    let dx = derivatives(&m);
+    let der = [vr::DER_THETA, vr::DER_OMEGA, vr::DER_P1, vr::DER_P2];
+    let mut read = [0.0; 4];
+    m.get_float64(&der, &mut read).unwrap();
+    assert_eq!(read, dx);
+    let mut z = [0.0; 2];
+    m.event_indicators(&mut z).unwrap();
+    let mut read = [0.0; 2];
+    m.get_float64(&[vr::EI_UPPER_STOP, vr::EI_LOWER_STOP], &mut read)
+        .unwrap();
+    assert_eq!(read, z);
+    assert_ne!(z[0], z[1]);
+}
