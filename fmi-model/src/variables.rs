@@ -54,7 +54,7 @@
 //!   value reference (`v.output().unit("rad")`, or a helper `|v| param(v, 1.0, "s", "…")`).
 //!
 //! The table keeps the order of the entries. Two entries with the same value reference are a
-//! compile error (an unreachable pattern of the generated dispatch under `-D warnings`).
+//! compile error (a `const` assertion the macro emits).
 
 /// The get/set dispatch [`variables!`](crate::variables!) generates for a model: per base type,
 /// the value of a variable (`None`: no variable of that type has this value reference) and the
@@ -158,6 +158,20 @@ macro_rules! variables {
                 $entry
             },)*
         ];
+
+        // Two entries with one value reference would shadow each other in the dispatch.
+        const _: () = {
+            let vrs: &[u32] = &[$($vr_mod::$konst),*];
+            let mut i = 0;
+            while i < vrs.len() {
+                let mut j = i + 1;
+                while j < vrs.len() {
+                    assert!(vrs[i] != vrs[j], "two variables of the table share a value reference");
+                    j += 1;
+                }
+                i += 1;
+            }
+        };
 
         impl $crate::variables::Bindings for $model {
             $crate::variables!(@pair $vr_mod [$($konst $kind $bind($($path)*))*] real, float64, float64_mut, f64);
