@@ -7,6 +7,10 @@
 //! ([`ModelInfo`]) decides — the call's state, value references and their types, whether a
 //! variable may be set now, that an input is finite, that a value lies in its declared range.
 //!
+//! A model declares each variable once, with its binding to the model's fields or outputs, in
+//! [`variables!`] (the `vr` constants, the table's `ScalarVariable`s and the get/set dispatch,
+//! [`Bindings`]); [`bound_accessors!`] gives the slice-wise getters and setters of [`Model`].
+//!
 //! Call order, as every adapter drives it:
 //! ```text
 //! new ─► set (start values of the table, then the master's parameters and inputs)
