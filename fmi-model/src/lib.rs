@@ -8,7 +8,7 @@
 //! variable may be set now, that an input is finite, that a value lies in its declared range.
 //!
 //! A model declares each variable once, with its binding to the model's fields or outputs, in
-//! [`variables!`] (the `vr` constants, the table's `ScalarVariable`s and the get/set dispatch,
+//! [`variables!`](macro@crate::variables) (the `vr` constants, the table's `ScalarVariable`s and the get/set dispatch,
 //! [`Bindings`]); [`bound_accessors!`] gives the slice-wise getters and setters of [`Model`].
 //!
 //! Call order, as every adapter drives it:

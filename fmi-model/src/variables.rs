@@ -133,7 +133,7 @@ pub trait OneValue: crate::Model {
 impl<M: crate::Model> OneValue for M {}
 
 /// The value-reference constants, the `ScalarVariable` table and the [`Bindings`] of a model from
-/// one entry per variable; see [the module](crate::variables) for the syntax.
+/// one entry per variable; see [the module](mod@crate::variables) for the syntax.
 #[macro_export]
 macro_rules! variables {
     (
