@@ -12,6 +12,9 @@
 
 use std::ffi::{c_char, c_int, c_void};
 
+#[cfg(feature = "loader")]
+pub mod loader;
+
 pub type fmi3Instance = *mut c_void;
 pub type fmi3InstanceEnvironment = *mut c_void;
 pub type fmi3FMUState = *mut c_void;

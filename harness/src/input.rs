@@ -94,6 +94,16 @@ impl InputTable {
             if v.var_type == VarType::String {
                 bail!("line 1: column \"{name}\" is a String: String inputs are not supported");
             }
+            if !matches!(
+                v.var_type.api(),
+                VarType::Real | VarType::Integer | VarType::Boolean
+            ) {
+                bail!(
+                    "line 1: column \"{name}\" is an FMI 3.0 {}: input files drive Float64, Int32, \
+                     Enumeration and Boolean inputs only",
+                    v.var_type
+                );
+            }
             columns.push(InputColumn {
                 name: name.clone(),
                 vr: v.value_reference,

@@ -27,6 +27,7 @@ pub fn apply<S: Slave>(inst: &mut S, s: &Setting) -> Result<()> {
         Value::Integer(v) => inst.set_integers(&[s.vr], &[*v]),
         Value::Boolean(v) => inst.set_booleans(&[s.vr], &[*v]),
         Value::String(v) => inst.set_strings(&[s.vr], &[v.as_str()]),
+        Value::Float32(_) | Value::Int(_) | Value::Binary(_) => inst.set_value(s.ty, s.vr, &s.value),
     };
     r.with_context(|| format!("setting {}.{} = {}", inst.name(), s.name, s.value))
 }

@@ -21,6 +21,8 @@ pub struct Setting {
     pub vr: u32,
     pub value: Value,
     pub causality: Causality,
+    /// The variable's type (which C function sets it).
+    pub ty: VarType,
 }
 
 pub struct InstancePlan {
@@ -110,6 +112,25 @@ pub fn resolve_setting(md: &ModelDescription, instance: &str, name: &str, value:
             })?);
         }
     }
+    // FMI 3.0's other numeric types take the scenario's integers and reals (checked for range).
+    if let Some(var) = md.variable(name) {
+        match (var.var_type, &value) {
+            (VarType::Float32, Value::Real(x)) => value = Value::Float32(*x as f32),
+            (VarType::Float32, Value::Integer(i)) => value = Value::Float32(*i as f32),
+            (t, Value::Integer(i)) if t.integer_range().is_some() && t.api() != VarType::Integer => {
+                value = Value::Int(i128::from(*i))
+            }
+            _ => {}
+        }
+        if let (Some((lo, hi)), Value::Int(i)) = (var.var_type.integer_range(), &value) {
+            if *i < lo || *i > hi {
+                bail!(
+                    "\"{instance}.{name}\" is of type {}, whose range {lo} ..= {hi} does not hold {i}",
+                    var.var_type
+                );
+            }
+        }
+    }
     let (vr, ty) = settable(md, instance, name, &value)?;
     if let (VarType::Real, Value::Integer(i)) = (ty, &value) {
         value = Value::Real(*i as f64);
@@ -120,6 +141,7 @@ pub fn resolve_setting(md: &ModelDescription, instance: &str, name: &str, value:
         vr,
         value,
         causality,
+        ty,
     })
 }
 
@@ -306,6 +328,14 @@ pub fn build_plan(system: &LoadedSystem, sc: &ScenarioFile, overrides: &[Overrid
                 if mds[i].variables[idx].var_type == VarType::String {
                     return Err(e("String variables cannot be recorded in the CSV".into()).into());
                 }
+                if !exchanged(mds[i].variables[idx].var_type) {
+                    return Err(e(format!(
+                        "{} variables are not recorded by `harness run` (Float64/Real, Int32/Integer, \
+                         Enumeration and Boolean are; `harness simulate` records every FMI 3.0 type)",
+                        mds[i].variables[idx].var_type
+                    ))
+                    .into());
+                }
                 if !wanted.contains(&(i, idx)) {
                     wanted.push((i, idx));
                 }
@@ -450,6 +480,13 @@ pub fn resolve_links(structure: &SystemStructure, mds: &[&ModelDescription]) -> 
                 vb.var_type
             );
         }
+        if !exchanged(va.var_type) {
+            bail!(
+                "{what}: connects {} variables; `harness run` exchanges Float64/Real, Int32/Integer, \
+                 Enumeration and Boolean only (FMI 3.0's other types are read and set by `harness simulate`)",
+                va.var_type
+            );
+        }
         for (comp, conn, v) in [
             (&c.start_element, &c.start_connector, va),
             (&c.end_element, &c.end_connector, vb),
@@ -482,11 +519,16 @@ pub fn resolve_links(structure: &SystemStructure, mds: &[&ModelDescription]) -> 
     Ok(links)
 }
 
+/// The types `harness run` exchanges and records (through the f64 slots of its loop).
+fn exchanged(t: VarType) -> bool {
+    matches!(t.api(), VarType::Real | VarType::Integer | VarType::Boolean)
+}
+
 fn all_outputs(mds: &[&ModelDescription]) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     for (i, md) in mds.iter().enumerate() {
         for (k, v) in md.variables.iter().enumerate() {
-            if v.causality == Causality::Output && v.var_type != VarType::String {
+            if v.causality == Causality::Output && exchanged(v.var_type) {
                 out.push((i, k));
             }
         }
@@ -562,6 +604,18 @@ pub fn settable(md: &ModelDescription, instance: &str, name: &str, value: &Value
             | (VarType::Integer, Value::Integer(_))
             | (VarType::Boolean, Value::Boolean(_))
             | (VarType::String, Value::String(_))
+            | (VarType::Float32, Value::Float32(_))
+            | (VarType::Binary, Value::Binary(_))
+            | (
+                VarType::Int8
+                    | VarType::UInt8
+                    | VarType::Int16
+                    | VarType::UInt16
+                    | VarType::UInt32
+                    | VarType::Int64
+                    | VarType::UInt64,
+                Value::Int(_)
+            )
     );
     if !ok {
         let given = match value {
@@ -569,6 +623,9 @@ pub fn settable(md: &ModelDescription, instance: &str, name: &str, value: &Value
             Value::Integer(_) => "an Integer",
             Value::Boolean(_) => "a Boolean",
             Value::String(_) => "a String",
+            Value::Float32(_) => "a Float32",
+            Value::Int(_) => "an integer",
+            Value::Binary(_) => "a Binary",
         };
         // An Integer that stands for a choice usually lists its codes in its description.
         let described = match &v.description {

@@ -21,6 +21,10 @@ pub enum Cell {
     Integer(i32),
     Boolean(bool),
     String(String),
+    /// FMI 3.0 Float32.
+    Float32(f32),
+    /// FMI 3.0 Int8 … UInt64 (but Int32).
+    Int(i128),
 }
 
 /// `f64` as Python's `repr`/`str` writes it: the shortest digits that round-trip, in fixed
@@ -35,7 +39,25 @@ pub fn python_float(v: f64, out: &mut String) {
         return;
     }
     // Rust's `{:e}` gives the shortest round-trip digits: "-1.2345e-5", "1e16", "0e0".
-    let sci = format!("{v:e}");
+    python_digits(&format!("{v:e}"), out)
+}
+
+/// `f32` as NumPy's `str(numpy.float32(v))` writes it (what fmpy's CSV holds for a Float32): the
+/// shortest digits that round-trip as an f32, in Python's fixed/scientific choice.
+pub fn python_float32(v: f32, out: &mut String) {
+    if v.is_nan() {
+        out.push_str("nan");
+        return;
+    }
+    if v.is_infinite() {
+        out.push_str(if v > 0.0 { "inf" } else { "-inf" });
+        return;
+    }
+    python_digits(&format!("{v:e}"), out)
+}
+
+/// Rust's shortest `{:e}` spelling of a finite float, laid out as Python's repr.
+fn python_digits(sci: &str, out: &mut String) {
     let (mantissa, exp) = sci.split_once('e').expect("{:e} always has an exponent");
     let exp: i32 = exp.parse().expect("{:e} writes an integer exponent");
     let (sign, mantissa) = match mantissa.strip_prefix('-') {
@@ -109,6 +131,10 @@ impl ResultCsv {
                 }
                 Cell::Boolean(b) => self.line.push_str(if *b { "True" } else { "False" }),
                 Cell::String(s) => quoted(s, &mut self.line),
+                Cell::Float32(v) => python_float32(*v, &mut self.line),
+                Cell::Int(v) => {
+                    let _ = write!(self.line, "{v}");
+                }
             }
         }
         self.line.push('\n');

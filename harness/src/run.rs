@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 
 use crate::algorithm::Direction;
-use crate::fmu::{Instance, Slave, VarType};
+use crate::fmu::{AnyInstance, Slave, VarType};
 use crate::master::{self, Stepped};
 use crate::plan::Plan;
 use crate::recorder::CsvRecorder;
@@ -123,10 +123,10 @@ struct Buffers {
 }
 
 /// Instantiate and initialise the plan's instances.
-pub fn initialise(plan: &Plan, logging: bool) -> Result<Vec<Instance>> {
+pub fn initialise(plan: &Plan, logging: bool) -> Result<Vec<AnyInstance>> {
     let mut insts = Vec::with_capacity(plan.instances.len());
     for ip in &plan.instances {
-        insts.push(Instance::new(ip.fmu.clone(), &ip.name, logging)?);
+        insts.push(AnyInstance::new(ip.fmu.clone(), &ip.name, logging)?);
     }
     initialise_instances(plan, &mut insts)?;
     Ok(insts)
@@ -302,16 +302,16 @@ pub struct Run {
     pub result: Result<Option<Ended>>,
 }
 
-/// The master's loop state over slaves `S` ([`Instance`], FMI 2.0, by default): [`Stepper::run`]
+/// The master's loop state over slaves `S` ([`AnyInstance`], FMI 2.0 or 3.0 by the FMU, by default): [`Stepper::run`]
 /// is the loop; [`Stepper::step`] one communication point of it (benchmarks, tools).
-pub struct Stepper<'p, S: Slave = Instance> {
+pub struct Stepper<'p, S: Slave = AnyInstance> {
     plan: &'p Plan,
     instances: Vec<S>,
     buffers: Buffers,
     ended: Option<Ended>,
 }
 
-impl<'p> Stepper<'p, Instance> {
+impl<'p> Stepper<'p, AnyInstance> {
     /// Instantiate and initialise the plan's instances.
     pub fn new(plan: &'p Plan) -> Result<Self> {
         Self::with_logging(plan, false)

@@ -37,7 +37,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
 
-use crate::fmu::{Causality, Fmu, FmuState, Instance, ModelDescription, Slave, Value, VarType};
+use crate::fmu::{
+    AnyInstance, AnyState, Causality, FmiVersion, Fmu, ModelDescription, Slave, Value, VarType,
+};
 use crate::input::{InputTable, InputValue, isclose};
 use crate::master::{self, Setup, Stepped};
 use crate::result_csv::{Cell, ResultCsv};
@@ -181,6 +183,19 @@ fn parse_start(md: &ModelDescription, text: &str) -> Result<crate::plan::Setting
             _ => return Err(bad("a Boolean (true, false, 1, 0)")),
         }),
         Some(VarType::String) | None => Value::String(raw.to_string()),
+        Some(VarType::Float32) => Value::Float32(raw.parse().map_err(|_| bad("a number"))?),
+        Some(VarType::Binary) => Value::Binary(
+            (0..raw.len() / 2)
+                .map(|i| {
+                    raw.get(2 * i..2 * i + 2)
+                        .and_then(|h| u8::from_str_radix(h, 16).ok())
+                })
+                .collect::<Option<Vec<u8>>>()
+                .filter(|_| raw.len() % 2 == 0)
+                .ok_or_else(|| bad("hex bytes (e.g. 0aff)"))?,
+        ),
+        Some(VarType::Clock) => return Err(bad("settable: the master does not drive clocks")),
+        Some(_) => Value::Int(raw.parse().map_err(|_| bad("an integer"))?),
     };
     crate::plan::resolve_setting(md, INSTANCE, name, &value).with_context(|| format!("--start {text}"))
 }
@@ -246,7 +261,27 @@ fn recording(md: &ModelDescription, chosen: &[String]) -> Result<Recording> {
     };
     let mut names = Vec::new();
     let mut groups = Vec::new();
-    for api in [VarType::Real, VarType::Integer, VarType::Boolean, VarType::String] {
+    // fmpy's column order by type (FMI 3.0: Float32, Float64, Int8 … UInt64, Boolean), then
+    // String (and Binary, as hex), which fmpy does not record.
+    let order: &[VarType] = match md.fmi_version {
+        FmiVersion::V2 => &[VarType::Real, VarType::Integer, VarType::Boolean, VarType::String],
+        FmiVersion::V3 => &[
+            VarType::Float32,
+            VarType::Real,
+            VarType::Int8,
+            VarType::UInt8,
+            VarType::Int16,
+            VarType::UInt16,
+            VarType::Integer,
+            VarType::UInt32,
+            VarType::Int64,
+            VarType::UInt64,
+            VarType::Boolean,
+            VarType::String,
+            VarType::Binary,
+        ],
+    };
+    for &api in order {
         let vars: Vec<_> = (0..md.variables.len())
             .filter(|&i| wanted(i))
             .map(|i| &md.variables[i])
@@ -261,8 +296,9 @@ fn recording(md: &ModelDescription, chosen: &[String]) -> Result<Recording> {
 }
 
 /// Read the recorded variables into `row`.
-fn sample(inst: &mut Instance, rec: &Recording, row: &mut Vec<Cell>) -> Result<()> {
+fn sample(inst: &mut AnyInstance, rec: &Recording, row: &mut Vec<Cell>) -> Result<()> {
     row.clear();
+    let mut values = Vec::new();
     for (api, vrs) in &rec.groups {
         match api {
             VarType::Real => {
@@ -280,17 +316,28 @@ fn sample(inst: &mut Instance, rec: &Recording, row: &mut Vec<Cell>) -> Result<(
                 inst.get_booleans(vrs, &mut v)?;
                 row.extend(v.into_iter().map(Cell::Boolean));
             }
-            _ => {
+            VarType::String => {
                 let mut v = vec![String::new(); vrs.len()];
                 inst.get_strings(vrs, &mut v)?;
                 row.extend(v.into_iter().map(Cell::String));
+            }
+            &ty => {
+                inst.get_values(ty, vrs, &mut values)?;
+                row.extend(values.drain(..).map(|v| match v {
+                    Value::Float32(x) => Cell::Float32(x),
+                    Value::Int(i) => Cell::Int(i),
+                    Value::Real(x) => Cell::Real(x),
+                    Value::Integer(i) => Cell::Integer(i),
+                    Value::Boolean(b) => Cell::Boolean(b),
+                    other @ (Value::String(_) | Value::Binary(_)) => Cell::String(other.to_string()),
+                }));
             }
         }
     }
     Ok(())
 }
 
-fn apply_inputs(inst: &mut Instance, input: Option<&InputTable>, t: f64) -> Result<()> {
+fn apply_inputs(inst: &mut AnyInstance, input: Option<&InputTable>, t: f64) -> Result<()> {
     let Some(table) = input else { return Ok(()) };
     for (c, col) in table.columns.iter().enumerate() {
         match table.value(c, t) {
@@ -309,10 +356,10 @@ enum Advance {
 }
 
 struct Stepping<'a> {
-    inst: Instance,
+    inst: AnyInstance,
     input: Option<&'a InputTable>,
     can_retry: bool,
-    state: FmuState,
+    state: AnyState,
     retried: u64,
 }
 
@@ -370,7 +417,7 @@ pub fn simulate(fmu: &Path, out: &Path, o: &SimulateOptions) -> Result<SimulateR
     let variable_step = md.can_handle_variable_step;
     let can_retry = variable_step && md.can_get_and_set_state;
 
-    let mut inst = Instance::new(fmu.clone(), INSTANCE, o.logging)?;
+    let mut inst = AnyInstance::new(fmu.clone(), INSTANCE, o.logging)?;
     // As fmpy: the DefaultExperiment's tolerance, if any, and the stop time; the `--start`
     // values (parameters before initialisation, inputs in it), then the inputs at t0.
     let setup = Setup {
@@ -389,7 +436,7 @@ pub fn simulate(fmu: &Path, out: &Path, o: &SimulateOptions) -> Result<SimulateR
         inst,
         input: input.as_ref(),
         can_retry,
-        state: FmuState::default(),
+        state: AnyState::default(),
         retried: 0,
     };
     let mut rows = 0;

@@ -111,9 +111,16 @@ pub struct FmuArchive {
     pub library_entry: PathBuf,
 }
 
-/// The FMI 2.0 binaries folder of the host the master runs on, and the library's entry in it.
-fn host_library_entry(archive: &Path, model_identifier: &str) -> Result<PathBuf> {
+/// The binaries folder of the host the master runs on (FMI 2.0's folder name, or FMI 3.0's
+/// platform tuple), and the library's entry in it.
+fn host_library_entry(archive: &Path, md: &ModelDescription) -> Result<PathBuf> {
+    let model_identifier = md.model_identifier.as_str();
     let host = Platform::host().with_context(|| format!("{}: cannot load its binary", archive.display()))?;
+    if md.fmi_version == super::model_description::FmiVersion::V3 {
+        return Ok(Path::new("binaries")
+            .join(host.fmi3_tuple())
+            .join(host.library_file(model_identifier)));
+    }
     let folder = host.fmi2_folder().ok_or_else(|| {
         anyhow::anyhow!(
             "{}: FMI 2.0 names no binaries folder for this host's platform ({}), so no FMI 2.0 FMU can \
@@ -162,7 +169,7 @@ impl FmuArchive {
         // Name the file inside the archive so that positions make sense to the user.
         let shown = PathBuf::from(format!("{}!/modelDescription.xml", fmu.display()));
         let model_description = ModelDescription::parse(&shown, &text)?;
-        let library_entry = host_library_entry(fmu, &model_description.model_identifier)?;
+        let library_entry = host_library_entry(fmu, &model_description)?;
         let entries = entry_names(fmu)?;
         if !entries.contains(&library_entry) {
             let carried = carried_platforms(&entries);
@@ -232,6 +239,16 @@ impl UnpackedFmu {
     /// The host's shared library in the unpacked tree.
     pub fn library_path(&self) -> PathBuf {
         self.dir.path().join(&self.library_entry)
+    }
+
+    /// The `resources` directory as a native path with a trailing separator, as
+    /// `fmi3InstantiateCoSimulation` expects its `resourcePath`.
+    pub fn resource_dir(&self) -> String {
+        format!(
+            "{}{}",
+            self.dir.path().join("resources").display(),
+            std::path::MAIN_SEPARATOR
+        )
     }
 
     /// `file://` URI of the `resources` directory, as `fmi2Instantiate` expects.

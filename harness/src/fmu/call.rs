@@ -30,6 +30,7 @@ pub(crate) enum State {
 impl State {
     /// Every state.
     #[cfg(test)]
+    #[allow(dead_code)]
     pub(crate) const ALL: [State; 8] = [
         State::Instantiated,
         State::InitializationMode,
@@ -83,7 +84,7 @@ pub(crate) struct Call {
 }
 
 impl Call {
-    const fn new(name: &'static str, states: &[State], judge: Judge) -> Self {
+    pub(crate) const fn new(name: &'static str, states: &[State], judge: Judge) -> Self {
         let mut allowed = 0;
         let mut i = 0;
         while i < states.len() {
@@ -146,6 +147,107 @@ pub(crate) const DO_STEP: Call = Call::new("fmi2DoStep", &[StepComplete], Judge:
 pub(crate) const CANCEL_STEP: Call = Call::new("fmi2CancelStep", &[StepInProgress], Judge::Strict);
 pub(crate) const GET_REAL_STATUS: Call = Call::new("fmi2GetRealStatus", STATUS, Judge::Lenient);
 pub(crate) const GET_BOOLEAN_STATUS: Call = Call::new("fmi2GetBooleanStatus", STATUS, Judge::Lenient);
+
+/// The FMI 3.0 Co-Simulation calls the master makes, over the same states (FMI 3.0.2 §4.3.1, as
+/// the master uses it: eventModeUsed = false, so Event Mode and Configuration Mode are never
+/// entered; stepComplete is Step Mode; there is no asynchronous step, so stepInProgress never
+/// occurs).
+pub(crate) mod v3 {
+    use super::State::{self, *};
+    use super::{Call, Judge};
+
+    const SETTLED: &[State] = super::SETTLED;
+    const GETTERS: &[State] = super::GETTERS;
+    /// fmi3Set*: in Instantiated (parameters and start values), Initialization Mode and Step Mode
+    /// (inputs, tunable parameters).
+    const SETTERS: &[State] = super::SETTERS;
+
+    pub(crate) const INSTANTIATE_NAME: &str = "fmi3InstantiateCoSimulation";
+    pub(crate) const ENTER_INITIALIZATION_MODE: Call =
+        Call::new("fmi3EnterInitializationMode", &[Instantiated], Judge::Strict);
+    pub(crate) const EXIT_INITIALIZATION_MODE: Call =
+        Call::new("fmi3ExitInitializationMode", &[InitializationMode], Judge::Strict);
+    pub(crate) const TERMINATE: Call = Call::new("fmi3Terminate", &[StepComplete, StepFailed], Judge::Strict);
+    pub(crate) const TERMINATE_ON_DROP: Call =
+        Call::new("fmi3Terminate", &[StepComplete, StepFailed], Judge::Lenient);
+    pub(crate) const RESET: Call = Call::new("fmi3Reset", SETTLED, Judge::Strict);
+    pub(crate) const FREE_INSTANCE: Call = Call::new("fmi3FreeInstance", SETTLED, Judge::Lenient);
+    pub(crate) const DO_STEP: Call = Call::new("fmi3DoStep", &[StepComplete], Judge::Step);
+    pub(crate) const GET_FMU_STATE: Call = Call::new("fmi3GetFMUState", SETTLED, Judge::Strict);
+    pub(crate) const SET_FMU_STATE: Call = Call::new("fmi3SetFMUState", SETTLED, Judge::Strict);
+    pub(crate) const FREE_FMU_STATE: Call = Call::new("fmi3FreeFMUState", SETTLED, Judge::Lenient);
+    pub(crate) const SERIALIZED_FMU_STATE_SIZE: Call =
+        Call::new("fmi3SerializedFMUStateSize", SETTLED, Judge::Strict);
+    pub(crate) const SERIALIZE_FMU_STATE: Call = Call::new("fmi3SerializeFMUState", SETTLED, Judge::Strict);
+    pub(crate) const DESERIALIZE_FMU_STATE: Call =
+        Call::new("fmi3DeserializeFMUState", SETTLED, Judge::Strict);
+
+    macro_rules! getset {
+        ($($get:ident $set:ident $g:literal $s:literal;)*) => {
+            $(
+                pub(crate) const $get: Call = Call::new($g, GETTERS, Judge::Strict);
+                pub(crate) const $set: Call = Call::new($s, SETTERS, Judge::Strict);
+            )*
+        };
+    }
+    getset! {
+        GET_FLOAT32 SET_FLOAT32 "fmi3GetFloat32" "fmi3SetFloat32";
+        GET_FLOAT64 SET_FLOAT64 "fmi3GetFloat64" "fmi3SetFloat64";
+        GET_INT8 SET_INT8 "fmi3GetInt8" "fmi3SetInt8";
+        GET_UINT8 SET_UINT8 "fmi3GetUInt8" "fmi3SetUInt8";
+        GET_INT16 SET_INT16 "fmi3GetInt16" "fmi3SetInt16";
+        GET_UINT16 SET_UINT16 "fmi3GetUInt16" "fmi3SetUInt16";
+        GET_INT32 SET_INT32 "fmi3GetInt32" "fmi3SetInt32";
+        GET_UINT32 SET_UINT32 "fmi3GetUInt32" "fmi3SetUInt32";
+        GET_INT64 SET_INT64 "fmi3GetInt64" "fmi3SetInt64";
+        GET_UINT64 SET_UINT64 "fmi3GetUInt64" "fmi3SetUInt64";
+        GET_BOOLEAN SET_BOOLEAN "fmi3GetBoolean" "fmi3SetBoolean";
+        GET_STRING SET_STRING "fmi3GetString" "fmi3SetString";
+        GET_BINARY SET_BINARY "fmi3GetBinary" "fmi3SetBinary";
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+
+        /// As the FMI 2.0 table: nothing after fmi3Fatal, fmi3DoStep only in Step Mode, the
+        /// setters not after a discarded step (seen failing with StepFailed added to SETTERS).
+        #[test]
+        fn fatal_allows_nothing_and_do_step_only_in_step_mode() {
+            for call in [
+                ENTER_INITIALIZATION_MODE,
+                EXIT_INITIALIZATION_MODE,
+                TERMINATE,
+                RESET,
+                DO_STEP,
+                GET_FLOAT64,
+                SET_FLOAT64,
+                GET_FMU_STATE,
+                SET_FMU_STATE,
+                FREE_INSTANCE,
+            ] {
+                assert!(!call.allows(Fatal), "{} allowed after fmi3Fatal", call.name);
+            }
+            let step: Vec<State> = State::ALL.into_iter().filter(|&s| DO_STEP.allows(s)).collect();
+            assert_eq!(step, [StepComplete]);
+            assert!(GET_FLOAT64.allows(StepFailed) && !SET_FLOAT64.allows(StepFailed));
+            assert!(!SET_INT8.allows(Terminated) && GET_UINT64.allows(Terminated));
+        }
+    }
+}
+
+/// The version-neutral status of an fmi3Status (no Pending in FMI 3.0).
+pub(crate) fn status3(s: fmi3_sys::fmi3Status) -> Status {
+    match s {
+        fmi3_sys::fmi3OK => Status::Ok,
+        fmi3_sys::fmi3Warning => Status::Warning,
+        fmi3_sys::fmi3Discard => Status::Discard,
+        fmi3_sys::fmi3Error => Status::Error,
+        fmi3_sys::fmi3Fatal => Status::Fatal,
+        // An FMU that returns no status of the standard is broken: as bad as an error.
+        _ => Status::Error,
+    }
+}
 
 /// The version-neutral status of an fmi2Status.
 pub(crate) fn status(s: fmi2Status) -> Status {

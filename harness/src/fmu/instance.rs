@@ -13,11 +13,12 @@ use anyhow::{Context, Result, anyhow, bail};
 use fmi2_sys::*;
 
 use fmi2_sys::loader::Fmi2Library;
+use fmi3_sys::loader::Fmi3Library;
 
 use super::archive::{FmuArchive, UnpackedFmu};
 use super::call::{self, Call, Judge, State};
 use super::logger::LoggerEnv;
-use super::model_description::ModelDescription;
+use super::model_description::{FmiVersion, ModelDescription};
 use super::slave::{Failure, FmiCallError, Slave, StepOutcome};
 
 /// An FMU unpacked once and loaded once; instantiate it as many times as needed (also from several
@@ -27,9 +28,15 @@ use super::slave::{Failure, FmiCallError, Slave, StepOutcome};
 /// unpacked); [`Fmu::load_library`], at the latest the first [`Instance::new`], unpacks the
 /// archive and loads (`dlopen`) the shared library. The master checks everything that needs only the XML (scenario, connections,
 /// algebraic loops) between the two, so that a bad input never runs an FMU's code.
+/// The loaded C API of an FMU binary, of the version its description declares.
+pub(crate) enum Library {
+    V2(Fmi2Library),
+    V3(Fmi3Library),
+}
+
 pub struct Fmu {
     // Field order matters: the library must be unloaded before its directory is removed.
-    lib: OnceLock<Fmi2Library>,
+    lib: OnceLock<Library>,
     /// Serialises the first load (OnceLock cannot run a fallible initialiser on stable Rust).
     loading: Mutex<()>,
     /// Filled by the first load; dropped (directory removed) after the library is unloaded.
@@ -45,6 +52,15 @@ impl Fmu {
             bail!("FMU file {} does not exist", path.display());
         }
         let archive = FmuArchive::open(path)?;
+        let unsupported = archive.model_description.unsupported();
+        if !unsupported.is_empty() {
+            bail!(
+                "FMU {} (FMI {}) needs what the harness does not do: {}; refusing to load it",
+                path.display(),
+                archive.model_description.fmi_version,
+                unsupported.join("; ")
+            );
+        }
         Ok(Arc::new(Self {
             lib: OnceLock::new(),
             loading: Mutex::new(()),
@@ -66,7 +82,7 @@ impl Fmu {
         self.library_table().map(|_| ())
     }
 
-    fn library_table(&self) -> Result<&Fmi2Library> {
+    fn library_table(&self) -> Result<&Library> {
         if let Some(lib) = self.lib.get() {
             return Ok(lib);
         }
@@ -95,7 +111,10 @@ impl Fmu {
                 self.unpacked.get_or_init(|| UnpackedFmu::from_parts(parts, dir))
             }
         };
-        let lib = Fmi2Library::load(&unpacked.library_path()).with_context(source)?;
+        let lib = match self.archive.model_description.fmi_version {
+            FmiVersion::V2 => Library::V2(Fmi2Library::load(&unpacked.library_path()).with_context(source)?),
+            FmiVersion::V3 => Library::V3(Fmi3Library::load(&unpacked.library_path()).with_context(source)?),
+        };
         Ok(self.lib.get_or_init(|| lib))
     }
 
@@ -114,8 +133,13 @@ impl Fmu {
     }
 
     /// `file://` URI of the unpacked `resources` directory (after [`Fmu::load_library`]).
-    fn resource_uri(&self) -> Option<String> {
+    pub(crate) fn resource_uri(&self) -> Option<String> {
         self.unpacked.get().map(UnpackedFmu::resource_uri)
+    }
+
+    /// The unpacked `resources` directory with a trailing separator (FMI 3.0's `resourcePath`).
+    pub(crate) fn resource_dir(&self) -> Option<String> {
+        self.unpacked.get().map(UnpackedFmu::resource_dir)
     }
 
     /// Where the unpacked shared library is (after [`Fmu::load_library`]), for tools that load
@@ -124,11 +148,32 @@ impl Fmu {
         self.unpacked.get().map(UnpackedFmu::library_path)
     }
 
-    /// The loaded C API; only instances call it (through [`Instance::call`]).
+    /// The FMI version the description declares (and the binary is loaded as).
+    pub fn fmi_version(&self) -> FmiVersion {
+        self.archive.model_description.fmi_version
+    }
+
+    /// Load the library (see [`Fmu::load_library`]) and return it.
+    pub(crate) fn loaded(&self) -> Result<&Library> {
+        self.library_table()
+    }
+
+    /// The loaded FMI 2.0 C API; only instances call it (through [`Instance::call`]).
+    #[inline]
     fn library(&self) -> &Fmi2Library {
-        self.lib
-            .get()
-            .expect("an Instance exists only after its FMU's library was loaded")
+        match self.lib.get() {
+            Some(Library::V2(lib)) => lib,
+            _ => unreachable!("an FMI 2.0 Instance exists only after its FMU's FMI 2.0 library was loaded"),
+        }
+    }
+
+    /// The loaded FMI 3.0 C API; only FMI 3.0 instances call it (through their call point).
+    #[inline]
+    pub(crate) fn library3(&self) -> &Fmi3Library {
+        match self.lib.get() {
+            Some(Library::V3(lib)) => lib,
+            _ => unreachable!("an FMI 3.0 instance exists only after its FMU's FMI 3.0 library was loaded"),
+        }
     }
 }
 
@@ -175,7 +220,13 @@ unsafe impl Send for Instance {}
 impl Instance {
     /// `fmi2Instantiate` in Co-Simulation mode, with the model description's GUID.
     pub fn new(fmu: Arc<Fmu>, name: &str, logging_on: bool) -> Result<Self> {
-        let lib = fmu.library_table()?;
+        let lib = match fmu.library_table()? {
+            Library::V2(lib) => lib,
+            Library::V3(_) => bail!(
+                "{} is an FMI 3.0 FMU: instantiate it as an FMI 3.0 slave (fmu::AnyInstance::new picks the version)",
+                fmu.source().display()
+            ),
+        };
         let md = fmu.model_description();
         let env = LoggerEnv::new(name);
         let callbacks = Box::new(fmi2CallbackFunctions {

@@ -55,14 +55,24 @@ impl LoggerEnv {
         Some(harness_fmi2_logger)
     }
 
+    /// The FMI 3.0 logger (not variadic: the FMU formats the message itself).
+    pub fn fmi3_callback() -> fmi3_sys::fmi3LogMessageCallback {
+        Some(fmi3_sink)
+    }
+
     fn record(&self, status: fmi2Status, category: &str, message: &str) {
+        self.record_as(status, fmi2_sys::status_name(status), category, message)
+    }
+
+    /// FMI 2.0 and 3.0 number their statuses alike (OK 0 … Fatal 4); `name` is the version's spelling.
+    fn record_as(&self, status: fmi2Status, name: &str, category: &str, message: &str) {
         let level = match status {
             fmi2_sys::fmi2OK | fmi2_sys::fmi2Pending => log::Level::Info,
             // A Discard is the FMU declining a request; the master decides what follows and says so.
             fmi2_sys::fmi2Warning | fmi2_sys::fmi2Discard => log::Level::Warn,
             _ => log::Level::Error,
         };
-        log::log!(target: "fmu", level, "[{}] {} ({category}): {message}", self.instance, fmi2_sys::status_name(status));
+        log::log!(target: "fmu", level, "[{}] {name} ({category}): {message}", self.instance);
         if let Ok(mut g) = self.last.lock() {
             *g = Some(message.to_string());
         }
@@ -93,6 +103,28 @@ unsafe extern "C" fn sink(
             return;
         };
         env.record(status, &text(category), &text(message));
+    });
+}
+
+/// The FMI 3.0 log callback: the message is plain text. Never unwinds into C.
+unsafe extern "C" fn fmi3_sink(
+    env: fmi3_sys::fmi3InstanceEnvironment,
+    status: fmi3_sys::fmi3Status,
+    category: fmi3_sys::fmi3String,
+    message: fmi3_sys::fmi3String,
+) {
+    let _ = std::panic::catch_unwind(|| {
+        // SAFETY: `env` is the instance environment the master passed to
+        // fmi3InstantiateCoSimulation, a Box<LoggerEnv> that outlives the instance.
+        let Some(env) = (unsafe { env.cast::<LoggerEnv>().cast_const().as_ref() }) else {
+            return;
+        };
+        env.record_as(
+            status,
+            fmi3_sys::status_name(status),
+            &text(category),
+            &text(message),
+        );
     });
 }
 

@@ -2,13 +2,19 @@
 //! the master needs of one, [`Instance`] its FMI 2.0 implementation, whose every call goes through
 //! one checked call point ([`call`] describes each call once).
 
+pub mod any;
 pub mod archive;
 mod call;
 pub mod instance;
+pub mod instance3;
 pub mod logger;
 pub mod model_description;
 pub mod slave;
 
+pub use any::{AnyInstance, AnyState};
 pub use instance::{Fmu, FmuState, Instance};
-pub use model_description::{Causality, ModelDescription, ScalarVariable, Value, VarType, Variability};
+pub use instance3::{Fmu3State, Instance3};
+pub use model_description::{
+    Causality, FmiVersion, ModelDescription, ScalarVariable, Value, VarType, Variability,
+};
 pub use slave::{Failure, FmiCallError, Slave, Status, StepOutcome};

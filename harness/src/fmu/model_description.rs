@@ -1,5 +1,8 @@
-//! Reading an FMI 2.0 `modelDescription.xml`: what the master needs to address variables by name,
-//! check types and causalities, and order the calls by the declared output dependencies.
+//! Reading a `modelDescription.xml` of FMI 2.0 or FMI 3.0: what the master needs to address
+//! variables by name, check types and causalities, and order the calls by the declared output
+//! dependencies. Both versions read into the one [`ModelDescription`]; FMI 3.0's own facts (event
+//! mode, early return, clocks, arrays, Scheduled Execution) are in [`Fmi3Facts`], so that the
+//! master can refuse, naming them, what it does not do ([`ModelDescription::unsupported`]).
 
 use std::collections::HashMap;
 use std::fmt;
@@ -13,14 +16,31 @@ use crate::xml::{XmlError, XmlFile, child, children, parse_bool, parse_double};
 /// the FMUs' descriptions): one schema model for reading and writing.
 pub use model_description::{Causality, Initial, Variability};
 
-/// The value type of a variable. Enumerations travel through the Integer API.
+/// The value type of a variable, for both versions: FMI 2.0's Real and Integer are FMI 3.0's
+/// Float64 and Int32 (the same C types), so that a connection or a setting checks the same way
+/// in either. FMI 2.0 Enumerations travel through the Integer API; an FMI 3.0 `<Enumeration>`
+/// is read as [`VarType::Int64`] (its API) with its `declaredType`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VarType {
+    /// FMI 2.0 Real, FMI 3.0 Float64.
     Real,
+    /// FMI 2.0 Integer, FMI 3.0 Int32.
     Integer,
     Boolean,
     String,
+    /// FMI 2.0 Enumeration (through the Integer API).
     Enumeration,
+    // FMI 3.0 only:
+    Float32,
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    UInt32,
+    Int64,
+    UInt64,
+    Binary,
+    Clock,
 }
 
 impl VarType {
@@ -32,15 +52,90 @@ impl VarType {
             self
         }
     }
+
+    /// The type element's name in an FMI 3.0 description (`Float64`, `Int32`, ...).
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            VarType::Real => "Float64",
+            VarType::Integer => "Int32",
+            VarType::Enumeration => "Enumeration",
+            other => other.fmi2_or_own_name(),
+        }
+    }
+
+    fn fmi2_or_own_name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+            VarType::Enumeration => "Enumeration",
+            VarType::Float32 => "Float32",
+            VarType::Int8 => "Int8",
+            VarType::UInt8 => "UInt8",
+            VarType::Int16 => "Int16",
+            VarType::UInt16 => "UInt16",
+            VarType::UInt32 => "UInt32",
+            VarType::Int64 => "Int64",
+            VarType::UInt64 => "UInt64",
+            VarType::Binary => "Binary",
+            VarType::Clock => "Clock",
+        }
+    }
+
+    /// The FMI 3.0 type element `name`.
+    pub fn from_fmi3_name(name: &str) -> Option<VarType> {
+        Some(match name {
+            "Float64" => VarType::Real,
+            "Int32" => VarType::Integer,
+            "Boolean" => VarType::Boolean,
+            "String" => VarType::String,
+            "Enumeration" => VarType::Int64,
+            "Float32" => VarType::Float32,
+            "Int8" => VarType::Int8,
+            "UInt8" => VarType::UInt8,
+            "Int16" => VarType::Int16,
+            "UInt16" => VarType::UInt16,
+            "UInt32" => VarType::UInt32,
+            "Int64" => VarType::Int64,
+            "UInt64" => VarType::UInt64,
+            "Binary" => VarType::Binary,
+            "Clock" => VarType::Clock,
+            _ => return None,
+        })
+    }
+
+    /// An integer type of FMI 3.0 other than Int32, with its range.
+    pub fn integer_range(self) -> Option<(i128, i128)> {
+        Some(match self {
+            VarType::Int8 => (i8::MIN.into(), i8::MAX.into()),
+            VarType::UInt8 => (0, u8::MAX.into()),
+            VarType::Int16 => (i16::MIN.into(), i16::MAX.into()),
+            VarType::UInt16 => (0, u16::MAX.into()),
+            VarType::Integer | VarType::Enumeration => (i32::MIN.into(), i32::MAX.into()),
+            VarType::UInt32 => (0, u32::MAX.into()),
+            VarType::Int64 => (i64::MIN.into(), i64::MAX.into()),
+            VarType::UInt64 => (0, u64::MAX.into()),
+            _ => return None,
+        })
+    }
 }
 
-/// A value of one of the FMI types.
+/// A value of one of the FMI types. Every integer type of FMI 3.0 but Int32 is held as
+/// [`Value::Int`] (an i128 holds Int8 ... UInt64 exactly); the variable's [`VarType`] says which
+/// C function carries it.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
     Real(f64),
     Integer(i32),
     Boolean(bool),
     String(String),
+    /// FMI 3.0 Float32.
+    Float32(f32),
+    /// FMI 3.0 Int8, UInt8, Int16, UInt16, UInt32, Int64, UInt64 (and Enumeration).
+    Int(i128),
+    /// FMI 3.0 Binary.
+    Binary(Vec<u8>),
 }
 
 impl fmt::Display for Value {
@@ -50,6 +145,14 @@ impl fmt::Display for Value {
             Value::Integer(v) => write!(f, "{v}"),
             Value::Boolean(v) => write!(f, "{v}"),
             Value::String(v) => write!(f, "{v:?}"),
+            Value::Float32(v) => write!(f, "{v:?}"),
+            Value::Int(v) => write!(f, "{v}"),
+            Value::Binary(v) => {
+                for b in v {
+                    write!(f, "{b:02x}")?;
+                }
+                Ok(())
+            }
         }
     }
 }
@@ -72,8 +175,56 @@ pub struct ScalarVariable {
     pub unit: Option<String>,
     pub declared_type: Option<String>,
     pub description: Option<String>,
-    /// `Real/@derivative`: the variable (1-based index as written) this one is the derivative of.
+    /// `Real/@derivative`: the variable (1-based index as written) this one is the derivative of
+    /// (FMI 3.0 names it by value reference; the reader turns that into the same index).
     pub derivative: Option<usize>,
+    /// FMI 3.0: the `<Dimension>`s of an array variable (empty for a scalar).
+    pub dimensions: usize,
+    /// FMI 3.0 `clocks`: the value references of the clocks this variable is clocked by.
+    pub clocks: Vec<u32>,
+}
+
+/// The FMI version of a description.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmiVersion {
+    V2,
+    V3,
+}
+
+impl fmt::Display for FmiVersion {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            FmiVersion::V2 => "2.0",
+            FmiVersion::V3 => "3.0",
+        })
+    }
+}
+
+/// What an FMI 3.0 description says beyond what both versions share.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Fmi3Facts {
+    /// The exact `fmiVersion` (e.g. `3.0`, `3.0.2`).
+    pub version_text: String,
+    /// `<CoSimulation>` is present (else only Model Exchange / Scheduled Execution).
+    pub co_simulation: bool,
+    pub model_exchange: bool,
+    pub scheduled_execution: bool,
+    /// `CoSimulation/@hasEventMode`.
+    pub has_event_mode: bool,
+    /// `CoSimulation/@providesIntermediateUpdate`.
+    pub provides_intermediate_update: bool,
+    /// `CoSimulation/@mightReturnEarlyFromDoStep`.
+    pub might_return_early: bool,
+    /// `CoSimulation/@canReturnEarlyAfterIntermediateUpdate`.
+    pub can_return_early_after_intermediate_update: bool,
+    /// `CoSimulation/@fixedInternalStepSize`.
+    pub fixed_internal_step_size: Option<f64>,
+    /// `CoSimulation/@canSerializeFMUState`.
+    pub can_serialize_state: bool,
+    /// `CoSimulation/@maxOutputDerivativeOrder`.
+    pub max_output_derivative_order: u32,
+    /// `CoSimulation/@recommendedIntermediateInputSmoothness`.
+    pub recommended_intermediate_input_smoothness: i32,
 }
 
 /// One `<Unknown>` of `<ModelStructure><Outputs>`.
@@ -96,7 +247,9 @@ pub struct DefaultExperiment {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
+    pub fmi_version: FmiVersion,
     pub model_name: String,
+    /// FMI 2.0 `guid`, FMI 3.0 `instantiationToken`: what instantiation passes back.
     pub guid: String,
     pub model_identifier: String,
     /// `CoSimulation/@canBeInstantiatedOnlyOncePerProcess`: the master must not run two
@@ -109,6 +262,10 @@ pub struct ModelDescription {
     /// `CoSimulation/@canRunAsynchronuously` (the standard's spelling): fmi2DoStep may return
     /// fmi2Pending, which the harness refuses.
     pub can_run_asynchronously: bool,
+    /// `CoSimulation/@needsExecutionTool` (both versions).
+    pub needs_execution_tool: bool,
+    /// FMI 3.0 only.
+    pub fmi3: Option<Fmi3Facts>,
     pub variables: Vec<ScalarVariable>,
     pub outputs: Vec<OutputDependency>,
     /// `<ModelStructure><Derivatives>`: indices (0-based) of the state derivatives, in order.
@@ -134,11 +291,15 @@ impl ModelDescription {
             ));
         }
         let version = x.req(root, "fmiVersion")?;
-        if version.trim() != "2.0" {
+        let v = version.trim();
+        if v.starts_with("3.") {
+            return parse_fmi3(&x, root, v);
+        }
+        if v != "2.0" {
             return Err(x.attr_error(
                 root,
                 "fmiVersion",
-                format!("fmiVersion is \"{version}\": only FMI 2.0 is supported"),
+                format!("fmiVersion is \"{version}\": only FMI 2.0 and FMI 3.0 are supported"),
             ));
         }
         let model_name = x.req(root, "modelName")?.to_string();
@@ -165,6 +326,7 @@ impl ModelDescription {
         let can_handle_variable_step = flag("canHandleVariableCommunicationStepSize")?;
         let can_get_and_set_state = flag("canGetAndSetFMUstate")?;
         let can_run_asynchronously = flag("canRunAsynchronuously")?;
+        let needs_execution_tool = flag("needsExecutionTool")?;
         let enumerations = parse_enumerations(&x, root)?;
 
         let mut variables = Vec::new();
@@ -240,6 +402,7 @@ impl ModelDescription {
         };
 
         Ok(Self {
+            fmi_version: FmiVersion::V2,
             model_name,
             guid,
             model_identifier,
@@ -247,6 +410,8 @@ impl ModelDescription {
             can_handle_variable_step,
             can_get_and_set_state,
             can_run_asynchronously,
+            needs_execution_tool,
+            fmi3: None,
             variables,
             outputs,
             derivatives,
@@ -254,6 +419,63 @@ impl ModelDescription {
             enumerations,
             by_name,
         })
+    }
+
+    /// What this master does not do that the FMU needs, each named (empty: it can run it). The
+    /// master refuses to load an FMU with any (see [`crate::fmu::Fmu::open`]).
+    pub fn unsupported(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.needs_execution_tool {
+            out.push(
+                "needsExecutionTool=\"true\" (the FMU needs an external tool that the master does not \
+                 start or find)"
+                    .to_string(),
+            );
+        }
+        let Some(f3) = &self.fmi3 else { return out };
+        if !f3.co_simulation {
+            let has = match (f3.model_exchange, f3.scheduled_execution) {
+                (true, true) => "only Model Exchange and Scheduled Execution",
+                (true, false) => "only Model Exchange",
+                (false, true) => "only Scheduled Execution",
+                (false, false) => "no interface",
+            };
+            out.push(format!(
+                "no <CoSimulation> element: the FMU offers {has}, and the master imports FMI 3.0 \
+                 Co-Simulation only"
+            ));
+        }
+        let named = |pred: &dyn Fn(&ScalarVariable) -> bool| -> Vec<&str> {
+            self.variables
+                .iter()
+                .filter(|v| pred(v))
+                .map(|v| v.name.as_str())
+                .take(5)
+                .collect()
+        };
+        let clocks = named(&|v| v.var_type == VarType::Clock);
+        if !clocks.is_empty() {
+            out.push(format!(
+                "Clock variables ({}): the master does not drive clocks (no event mode, no \
+                 fmi3GetClock/fmi3SetClock)",
+                clocks.join(", ")
+            ));
+        }
+        let clocked = named(&|v| !v.clocks.is_empty());
+        if !clocked.is_empty() {
+            out.push(format!(
+                "clocked variables (attribute `clocks`: {}): the master does not drive clocks",
+                clocked.join(", ")
+            ));
+        }
+        let arrays = named(&|v| v.dimensions > 0);
+        if !arrays.is_empty() {
+            out.push(format!(
+                "array variables (<Dimension>: {}): the master exchanges scalars only",
+                arrays.join(", ")
+            ));
+        }
+        out
     }
 
     pub fn index_of(&self, name: &str) -> Option<usize> {
@@ -364,6 +586,7 @@ fn parse_variable(x: &XmlFile<'_>, sv: Node<'_, '_>) -> Result<ScalarVariable, X
                 ),
                 VarType::Boolean => Value::Boolean(parse_bool(s).map_err(bad)?),
                 VarType::String => Value::String(s.to_string()),
+                other => unreachable!("FMI 2.0 has no {other} element"),
             })
         }
     };
@@ -389,7 +612,325 @@ fn parse_variable(x: &XmlFile<'_>, sv: Node<'_, '_>) -> Result<ScalarVariable, X
         declared_type: tnode.attribute("declaredType").map(str::to_string),
         description,
         derivative,
+        dimensions: 0,
+        clocks: Vec::new(),
     })
+}
+
+/// FMI 3.0 (`fmiVersion` 3.x): the same model, read from FMI 3.0's elements (FMI 3.0.2 §2.4).
+fn parse_fmi3(x: &XmlFile<'_>, root: Node<'_, '_>, version: &str) -> Result<ModelDescription, XmlError> {
+    let model_name = x.req(root, "modelName")?.to_string();
+    let guid = x.req(root, "instantiationToken")?.to_string();
+    let cs = child(root, "CoSimulation");
+    let me = child(root, "ModelExchange");
+    let se = child(root, "ScheduledExecution");
+    // The identifier of the interface the master would use (CS), else of any, for `info`.
+    let interface = cs.or(me).or(se).ok_or_else(|| {
+        x.error(
+            root,
+            "no <CoSimulation>, <ModelExchange> or <ScheduledExecution> element: the FMU offers no interface",
+        )
+    })?;
+    let model_identifier = x.req(interface, "modelIdentifier")?.to_string();
+    if model_identifier.is_empty()
+        || model_identifier.contains(['/', '\\'])
+        || model_identifier.contains("..")
+    {
+        return Err(x.attr_error(
+            interface,
+            "modelIdentifier",
+            format!("invalid modelIdentifier \"{model_identifier}\""),
+        ));
+    }
+    let flag = |name: &str| match interface.attribute(name) {
+        None => Ok(false),
+        Some(v) => {
+            parse_bool(v).map_err(|e| x.attr_error(interface, name, format!("attribute `{name}`: {e}")))
+        }
+    };
+    let facts = Fmi3Facts {
+        version_text: version.to_string(),
+        co_simulation: cs.is_some(),
+        model_exchange: me.is_some(),
+        scheduled_execution: se.is_some(),
+        has_event_mode: flag("hasEventMode")?,
+        provides_intermediate_update: flag("providesIntermediateUpdate")?,
+        might_return_early: flag("mightReturnEarlyFromDoStep")?,
+        can_return_early_after_intermediate_update: flag("canReturnEarlyAfterIntermediateUpdate")?,
+        fixed_internal_step_size: x.opt_double(interface, "fixedInternalStepSize")?,
+        can_serialize_state: flag("canSerializeFMUState")?,
+        max_output_derivative_order: x.opt_parse(interface, "maxOutputDerivativeOrder")?.unwrap_or(0),
+        recommended_intermediate_input_smoothness: x
+            .opt_parse(interface, "recommendedIntermediateInputSmoothness")?
+            .unwrap_or(0),
+    };
+    let only_once_per_process = flag("canBeInstantiatedOnlyOncePerProcess")?;
+    let can_handle_variable_step = flag("canHandleVariableCommunicationStepSize")?;
+    let can_get_and_set_state = flag("canGetAndSetFMUState")?;
+    let needs_execution_tool = flag("needsExecutionTool")?;
+
+    let mut enumerations = HashMap::new();
+    if let Some(td) = child(root, "TypeDefinitions") {
+        for et in children(td, "EnumerationType") {
+            let name = x.req(et, "name")?.to_string();
+            let mut items = Vec::new();
+            for item in children(et, "Item") {
+                let value: i64 = x.req_parse(item, "value")?;
+                let value = i32::try_from(value).map_err(|_| {
+                    x.attr_error(
+                        item,
+                        "value",
+                        format!("enumeration item value {value} is beyond Int32"),
+                    )
+                })?;
+                items.push((x.req(item, "name")?.to_string(), value));
+            }
+            enumerations.insert(name, items);
+        }
+    }
+
+    let mut variables = Vec::new();
+    let mut by_name = HashMap::new();
+    let mut by_vr: HashMap<u32, usize> = HashMap::new();
+    let mut derivative_vrs = Vec::new();
+    if let Some(mv) = child(root, "ModelVariables") {
+        for node in mv.children().filter(|c| c.is_element()) {
+            let (v, der) = parse_variable3(x, node)?;
+            if by_name.insert(v.name.clone(), variables.len()).is_some() {
+                return Err(x.attr_error(
+                    node,
+                    "name",
+                    format!("variable name \"{}\" is declared twice", v.name),
+                ));
+            }
+            if by_vr.insert(v.value_reference, variables.len()).is_some() {
+                return Err(x.attr_error(
+                    node,
+                    "valueReference",
+                    format!(
+                        "variable \"{}\": value reference {} is used twice",
+                        v.name, v.value_reference
+                    ),
+                ));
+            }
+            derivative_vrs.push((node, der));
+            variables.push(v);
+        }
+    }
+    for (i, (node, der)) in derivative_vrs.into_iter().enumerate() {
+        if let Some(vr) = der {
+            let index = *by_vr.get(&vr).ok_or_else(|| {
+                x.attr_error(
+                    node,
+                    "derivative",
+                    format!(
+                        "variable \"{}\": `derivative` names value reference {vr}, which no variable has",
+                        variables[i].name
+                    ),
+                )
+            })?;
+            variables[i].derivative = Some(index + 1);
+        }
+    }
+    let index_of_vr = |node: Node<'_, '_>, attr: &str, vr: u32| {
+        by_vr.get(&vr).copied().ok_or_else(|| {
+            x.attr_error(
+                node,
+                attr,
+                format!("attribute `{attr}`: no variable has value reference {vr}"),
+            )
+        })
+    };
+    let mut outputs = Vec::new();
+    let mut derivatives = Vec::new();
+    if let Some(ms) = child(root, "ModelStructure") {
+        for u in children(ms, "Output") {
+            let variable = index_of_vr(u, "valueReference", x.req_parse(u, "valueReference")?)?;
+            let dependencies = match u.attribute("dependencies") {
+                None => None,
+                Some(list) => {
+                    let mut deps = Vec::new();
+                    for tok in list.split_whitespace() {
+                        let vr: u32 = tok.parse().map_err(|_| {
+                            x.attr_error(
+                                u,
+                                "dependencies",
+                                format!("attribute `dependencies`: `{tok}` is not a value reference"),
+                            )
+                        })?;
+                        deps.push(index_of_vr(u, "dependencies", vr)?);
+                    }
+                    Some(deps)
+                }
+            };
+            outputs.push(OutputDependency {
+                variable,
+                dependencies,
+            });
+        }
+        for u in children(ms, "ContinuousStateDerivative") {
+            derivatives.push(index_of_vr(
+                u,
+                "valueReference",
+                x.req_parse(u, "valueReference")?,
+            )?);
+        }
+    }
+    let default_experiment = match child(root, "DefaultExperiment") {
+        None => None,
+        Some(de) => Some(DefaultExperiment {
+            start_time: x.opt_double(de, "startTime")?,
+            stop_time: x.opt_double(de, "stopTime")?,
+            tolerance: x.opt_double(de, "tolerance")?,
+            step_size: x.opt_double(de, "stepSize")?,
+        }),
+    };
+    Ok(ModelDescription {
+        fmi_version: FmiVersion::V3,
+        model_name,
+        guid,
+        model_identifier,
+        only_once_per_process,
+        can_handle_variable_step,
+        can_get_and_set_state,
+        can_run_asynchronously: false,
+        needs_execution_tool,
+        fmi3: Some(facts),
+        variables,
+        outputs,
+        derivatives,
+        default_experiment,
+        enumerations,
+        by_name,
+    })
+}
+
+/// One FMI 3.0 variable element, and the value reference its `derivative` names.
+fn parse_variable3(x: &XmlFile<'_>, node: Node<'_, '_>) -> Result<(ScalarVariable, Option<u32>), XmlError> {
+    let tag = node.tag_name().name();
+    let name = x.req(node, "name")?.to_string();
+    let var_type = VarType::from_fmi3_name(tag)
+        .ok_or_else(|| x.error(node, format!("variable \"{name}\": unknown type element <{tag}>")))?;
+    let value_reference: u32 = x.req_parse(node, "valueReference")?;
+    let unknown = |attr: &str, other: &str| {
+        x.attr_error(
+            node,
+            attr,
+            format!("variable \"{name}\": unknown {attr} \"{other}\""),
+        )
+    };
+    let text = node.attribute("causality").unwrap_or("local");
+    let causality = Causality::parse(text).ok_or_else(|| unknown("causality", text))?;
+    let float = matches!(var_type, VarType::Real | VarType::Float32);
+    let text = node
+        .attribute("variability")
+        .unwrap_or(if float { "continuous" } else { "discrete" });
+    let variability = Variability::parse(text).ok_or_else(|| unknown("variability", text))?;
+    let initial = match node.attribute("initial") {
+        None => None,
+        Some(text) => Some(Initial::parse(text).ok_or_else(|| unknown("initial", text))?),
+    };
+    let dimensions = children(node, "Dimension").count();
+    let start_text: Option<String> = match var_type {
+        // String and Binary starts are <Start value="..."/> children (one per element).
+        VarType::String | VarType::Binary => child(node, "Start")
+            .and_then(|s| s.attribute("value"))
+            .map(str::to_string),
+        _ => node.attribute("start").map(str::to_string),
+    };
+    let start = match start_text {
+        // An array's start lists every element: not a scalar value.
+        Some(_) if dimensions > 0 => None,
+        None => None,
+        Some(s) => {
+            let bad = |e: String| {
+                x.attr_error(
+                    node,
+                    "start",
+                    format!("variable \"{name}\": attribute `start`: {e}"),
+                )
+            };
+            Some(match var_type {
+                VarType::Real => Value::Real(parse_double(&s).map_err(bad)?),
+                VarType::Float32 => Value::Float32(parse_double(&s).map_err(bad)? as f32),
+                VarType::Integer => Value::Integer(
+                    s.trim()
+                        .parse()
+                        .map_err(|e| bad(format!("`{s}` is not an Int32: {e}")))?,
+                ),
+                VarType::Boolean => Value::Boolean(parse_bool(&s).map_err(bad)?),
+                VarType::String => Value::String(s),
+                VarType::Binary => Value::Binary(parse_hex(&s).map_err(bad)?),
+                VarType::Clock => return Err(bad("a Clock has no start value".into())),
+                t => {
+                    let v: i128 = s
+                        .trim()
+                        .parse()
+                        .map_err(|e| bad(format!("`{s}` is not an integer: {e}")))?;
+                    let (lo, hi) = t.integer_range().expect("an integer type");
+                    if v < lo || v > hi {
+                        return Err(bad(format!("{v} is outside the range of {tag} ({lo} ..= {hi})")));
+                    }
+                    Value::Int(v)
+                }
+            })
+        }
+    };
+    let derivative = match node.attribute("derivative") {
+        None => None,
+        Some(d) => Some(d.trim().parse::<u32>().map_err(|_| {
+            x.attr_error(
+                node,
+                "derivative",
+                format!("variable \"{name}\": `derivative` is `{d}`, not a value reference"),
+            )
+        })?),
+    };
+    let clocks = match node.attribute("clocks") {
+        None => Vec::new(),
+        Some(list) => list
+            .split_whitespace()
+            .map(|t| {
+                t.parse().map_err(|_| {
+                    x.attr_error(
+                        node,
+                        "clocks",
+                        format!("variable \"{name}\": `clocks`: `{t}` is not a value reference"),
+                    )
+                })
+            })
+            .collect::<Result<_, _>>()?,
+    };
+    Ok((
+        ScalarVariable {
+            name,
+            value_reference,
+            causality,
+            variability,
+            initial,
+            var_type,
+            start,
+            unit: node.attribute("unit").map(str::to_string),
+            declared_type: node.attribute("declaredType").map(str::to_string),
+            description: node.attribute("description").map(str::to_string),
+            derivative: None,
+            dimensions,
+            clocks,
+        },
+        derivative,
+    ))
+}
+
+/// An `xs:hexBinary` start value of a Binary variable.
+fn parse_hex(s: &str) -> Result<Vec<u8>, String> {
+    let t = s.trim();
+    if t.len() % 2 != 0 {
+        return Err(format!("`{s}` is not hexBinary (an odd number of digits)"));
+    }
+    (0..t.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&t[i..i + 2], 16).map_err(|_| format!("`{s}` is not hexBinary")))
+        .collect()
 }
 
 #[cfg(test)]
@@ -484,11 +1025,160 @@ mod tests {
 
     #[test]
     fn wrong_version_names_file_line_and_attribute() {
-        let text = SAMPLE.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"");
+        let text = SAMPLE.replace("fmiVersion=\"2.0\"", "fmiVersion=\"4.0\"");
         let e = ModelDescription::parse(Path::new("some/md.xml"), &text).unwrap_err();
         assert_eq!((e.line, e.file.to_str().unwrap()), (2, "some/md.xml"));
         assert!(e.to_string().contains("fmiVersion"), "{e}");
         assert!(e.to_string().starts_with("some/md.xml:2:"), "{e}");
+    }
+
+    const SAMPLE3: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="all" instantiationToken="{tok}">
+  <CoSimulation modelIdentifier="all" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" hasEventMode="true" mightReturnEarlyFromDoStep="true" fixedInternalStepSize="0.001"/>
+  <TypeDefinitions>
+    <EnumerationType name="Mode"><Item name="off" value="0"/><Item name="on" value="1"/></EnumerationType>
+  </TypeDefinitions>
+  <DefaultExperiment startTime="0" stopTime="1"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <Float64 name="x" valueReference="1" causality="output" start="1" initial="exact"/>
+    <Float64 name="der(x)" valueReference="2" derivative="1"/>
+    <Float32 name="f" valueReference="3" causality="output" initial="exact" start="0.1"/>
+    <Int8 name="i8" valueReference="4" causality="parameter" variability="fixed" start="-128"/>
+    <UInt64 name="u64" valueReference="5" causality="output" initial="exact" start="18446744073709551615"/>
+    <Boolean name="b" valueReference="6" causality="input" start="true"/>
+    <String name="s" valueReference="7" causality="parameter" variability="fixed"><Start value="hi"/></String>
+    <Binary name="bin" valueReference="8" causality="parameter" variability="fixed"><Start value="0aff"/></Binary>
+    <Enumeration name="mode" valueReference="9" declaredType="Mode" causality="parameter" variability="fixed" start="1"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="1" dependencies=""/>
+    <Output valueReference="3" dependencies="6"/>
+    <Output valueReference="5"/>
+    <ContinuousStateDerivative valueReference="2"/>
+  </ModelStructure>
+</fmiModelDescription>"#;
+
+    /// FMI 3.0 reads into the same model: the types by element, dependencies and `derivative` by
+    /// value reference turned into indices, the CS flags into Fmi3Facts, nothing unsupported.
+    #[test]
+    fn fmi3_descriptions_read_into_the_same_model() {
+        let md = ModelDescription::parse(Path::new("md3.xml"), SAMPLE3).unwrap();
+        assert_eq!((md.fmi_version, md.guid.as_str()), (FmiVersion::V3, "{tok}"));
+        let f3 = md.fmi3.clone().unwrap();
+        assert!(f3.co_simulation && f3.has_event_mode && f3.might_return_early && !f3.model_exchange);
+        assert_eq!(f3.fixed_internal_step_size, Some(0.001));
+        assert!(md.can_handle_variable_step && md.can_get_and_set_state);
+        let ty = |n: &str| md.variable(n).unwrap().var_type;
+        assert_eq!(
+            [
+                ty("x"),
+                ty("f"),
+                ty("i8"),
+                ty("u64"),
+                ty("b"),
+                ty("s"),
+                ty("bin"),
+                ty("mode")
+            ],
+            [
+                VarType::Real,
+                VarType::Float32,
+                VarType::Int8,
+                VarType::UInt64,
+                VarType::Boolean,
+                VarType::String,
+                VarType::Binary,
+                VarType::Int64
+            ]
+        );
+        assert_eq!(md.variable("f").unwrap().start, Some(Value::Float32(0.1)));
+        assert_eq!(md.variable("i8").unwrap().start, Some(Value::Int(-128)));
+        assert_eq!(
+            md.variable("u64").unwrap().start,
+            Some(Value::Int(u64::MAX.into()))
+        );
+        assert_eq!(md.variable("s").unwrap().start, Some(Value::String("hi".into())));
+        assert_eq!(
+            md.variable("bin").unwrap().start,
+            Some(Value::Binary(vec![0x0a, 0xff]))
+        );
+        assert_eq!(md.variable("b").unwrap().variability, Variability::Discrete);
+        assert_eq!(md.enumerations["Mode"][1], ("on".to_string(), 1));
+        assert_eq!(
+            md.outputs,
+            [
+                OutputDependency {
+                    variable: 1,
+                    dependencies: Some(vec![])
+                },
+                OutputDependency {
+                    variable: 3,
+                    dependencies: Some(vec![6])
+                },
+                OutputDependency {
+                    variable: 5,
+                    dependencies: None
+                },
+            ]
+        );
+        assert_eq!(md.derivatives, [2]);
+        assert_eq!(md.variable("der(x)").unwrap().derivative, Some(2));
+        assert!(md.unsupported().is_empty(), "{:?}", md.unsupported());
+    }
+
+    /// What the master does not do is named (seen failing with the clock check removed: the
+    /// Clock variable passed), and value references are checked (seen failing with the
+    /// dependencies taken as written: the unknown 66 passed).
+    #[test]
+    fn fmi3_features_the_master_does_not_do_are_named() {
+        let with = |from: &str, to: &str| {
+            let text = SAMPLE3.replace(from, to);
+            ModelDescription::parse(Path::new("md3.xml"), &text)
+                .unwrap()
+                .unsupported()
+                .join("; ")
+        };
+        let clock = with(
+            "<Boolean name=\"b\"",
+            "<Clock name=\"tick\" valueReference=\"99\" causality=\"input\" intervalVariability=\"constant\"/>\n    <Boolean name=\"b\"",
+        );
+        assert!(clock.contains("Clock variables (tick)"), "{clock}");
+        let clocked = with(
+            "name=\"b\" valueReference=\"6\"",
+            "name=\"b\" valueReference=\"6\" clocks=\"99\"",
+        );
+        assert!(
+            clocked.contains("clocked variables (attribute `clocks`: b)"),
+            "{clocked}"
+        );
+        let array = with(
+            "<Float64 name=\"x\" valueReference=\"1\" causality=\"output\" start=\"1\" initial=\"exact\"/>",
+            "<Float64 name=\"x\" valueReference=\"1\" causality=\"output\" start=\"1 2\" initial=\"exact\"><Dimension start=\"2\"/></Float64>",
+        );
+        assert!(array.contains("array variables (<Dimension>: x)"), "{array}");
+        let se = with("<CoSimulation ", "<ScheduledExecution ");
+        assert!(se.contains("only Scheduled Execution"), "{se}");
+        let tool = with(
+            "modelIdentifier=\"all\"",
+            "modelIdentifier=\"all\" needsExecutionTool=\"true\"",
+        );
+        assert!(tool.contains("needsExecutionTool"), "{tool}");
+        let e = ModelDescription::parse(
+            Path::new("md3.xml"),
+            &SAMPLE3.replace("dependencies=\"6\"", "dependencies=\"66\""),
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("no variable has value reference 66"),
+            "{e}"
+        );
+        let e = ModelDescription::parse(
+            Path::new("md3.xml"),
+            &SAMPLE3.replace("start=\"-128\"", "start=\"-129\""),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("outside the range of Int8"), "{e}");
     }
 
     #[test]

@@ -13,7 +13,7 @@
 
 use std::fmt;
 
-use super::model_description::ModelDescription;
+use super::model_description::{ModelDescription, Value, VarType};
 
 /// The status an FMU returned, in the version-neutral spelling (FMI 2.0 and 3.0 have the same six).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,6 +49,9 @@ pub enum Failure {
     Returned(Status),
     /// The call was not made: why (the state it is illegal in, or a bad argument).
     Refused(Box<str>),
+    /// The call was made and returned OK or Warning, but with outputs the harness does not accept
+    /// (an FMI 3.0 early return it did not allow): why.
+    Rejected(Box<str>),
 }
 
 /// A failed FMI call: which function, which instance, when, and what the FMU said last.
@@ -68,7 +71,7 @@ impl FmiCallError {
     pub fn status(&self) -> Option<Status> {
         match self.failure {
             Failure::Returned(status) => Some(status),
-            Failure::Refused(_) => None,
+            Failure::Refused(_) | Failure::Rejected(_) => None,
         }
     }
 }
@@ -87,6 +90,11 @@ impl fmt::Display for FmiCallError {
                 write!(f, "returned {} (FMU {})", status.spelled(prefix), self.fmu)?
             }
             Failure::Refused(why) => write!(f, "was not called: {why} (FMU {})", self.fmu)?,
+            Failure::Rejected(why) => write!(
+                f,
+                "answered what the harness does not accept: {why} (FMU {})",
+                self.fmu
+            )?,
         }
         match &self.last_message {
             Some(m) => write!(f, "; the FMU's last message: {m}"),
@@ -145,6 +153,62 @@ pub trait Slave: Send {
     fn get_strings(&mut self, vrs: &[u32], out: &mut [String]) -> Result<(), FmiCallError>;
     /// Refused (naming the value) when a string holds a NUL byte.
     fn set_strings(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmiCallError>;
+
+    /// Get variables of any type `ty` as [`Value`]s (`out` is cleared first). The default serves
+    /// the types both versions have through the typed methods above and refuses the others (FMI
+    /// 2.0 has no Float32, Int8 ... UInt64 but Int32, Binary); an FMI 3.0 slave serves every
+    /// scalar type.
+    fn get_values(&mut self, ty: VarType, vrs: &[u32], out: &mut Vec<Value>) -> Result<(), FmiCallError> {
+        out.clear();
+        match ty.api() {
+            VarType::Real => {
+                let mut v = vec![0.0; vrs.len()];
+                self.get_reals(vrs, &mut v)?;
+                out.extend(v.into_iter().map(Value::Real));
+            }
+            VarType::Integer => {
+                let mut v = vec![0; vrs.len()];
+                self.get_integers(vrs, &mut v)?;
+                out.extend(v.into_iter().map(Value::Integer));
+            }
+            VarType::Boolean => {
+                let mut v = vec![false; vrs.len()];
+                self.get_booleans(vrs, &mut v)?;
+                out.extend(v.into_iter().map(Value::Boolean));
+            }
+            VarType::String => {
+                let mut v = vec![String::new(); vrs.len()];
+                self.get_strings(vrs, &mut v)?;
+                out.extend(v.into_iter().map(Value::String));
+            }
+            other => return Err(self.unsupported_type(other)),
+        }
+        Ok(())
+    }
+
+    /// Set one variable of type `ty` (the value must be of that type; see [`Slave::get_values`]).
+    fn set_value(&mut self, ty: VarType, vr: u32, value: &Value) -> Result<(), FmiCallError> {
+        match (ty.api(), value) {
+            (VarType::Real, Value::Real(v)) => self.set_reals(&[vr], &[*v]),
+            (VarType::Integer, Value::Integer(v)) => self.set_integers(&[vr], &[*v]),
+            (VarType::Boolean, Value::Boolean(v)) => self.set_booleans(&[vr], &[*v]),
+            (VarType::String, Value::String(v)) => self.set_strings(&[vr], &[v.as_str()]),
+            (other, _) => Err(self.unsupported_type(other)),
+        }
+    }
+
+    /// The error for a type this slave's FMI version has no functions for (or a value of the
+    /// wrong type): refused before any call.
+    fn unsupported_type(&self, ty: VarType) -> FmiCallError {
+        FmiCallError {
+            function: "get/set",
+            failure: Failure::Refused(
+                format!("this slave has no functions for type {ty} (or the value is not of it)").into(),
+            ),
+            last_message: None,
+            ..self.discard_error()
+        }
+    }
 
     /// Step from `t` by `h`. A discarded step is an [`StepOutcome`], not an error; an
     /// asynchronous step (FMI 2.0 fmi2Pending) is cancelled and is an error.

@@ -64,6 +64,11 @@ fn type_element(t: VarType) -> &'static str {
         VarType::String => "<ssc:String/>",
         // SSP 1.0 requires a `name` on ssc:Enumeration; enumerations are exchanged as integers here.
         VarType::Enumeration => "<ssc:Integer/>",
+        // SSP 1.0 has no other types: FMI 3.0's sized integers and Float32 are exchanged as these.
+        VarType::Float32 => "<ssc:Real/>",
+        VarType::Binary => "<ssc:Binary/>",
+        VarType::Clock => "<ssc:Boolean/>",
+        _ => "<ssc:Integer/>",
     }
 }
 
@@ -177,6 +182,9 @@ pub fn render_ssv(name: &str, parameters: &[(String, Value)]) -> String {
             Value::Integer(i) => format!(r#"<ssv:Integer value="{i}"/>"#),
             Value::Boolean(b) => format!(r#"<ssv:Boolean value="{b}"/>"#),
             Value::String(t) => format!(r#"<ssv:String value="{}"/>"#, esc(t)),
+            Value::Float32(x) => format!(r#"<ssv:Real value="{}"/>"#, dbl(f64::from(*x))),
+            Value::Int(i) => format!(r#"<ssv:Integer value="{i}"/>"#),
+            Value::Binary(b) => format!(r#"<ssv:String value="{}"/>"#, Value::Binary(b.clone())),
         };
         let _ = writeln!(
             s,

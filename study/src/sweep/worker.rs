@@ -6,7 +6,7 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use anyhow::{Result, bail};
-use harness::fmu::{Causality, Instance, Value};
+use harness::fmu::{AnyInstance, Causality, Value};
 use harness::plan::Plan;
 use harness::run::{Observer, Stepper};
 
@@ -21,7 +21,7 @@ pub struct Worker {
     /// (instance, setting) of the law selector and of each varied variable in `plan`.
     law_slot: (usize, usize),
     slots: Vec<(usize, usize)>,
-    instances: Option<Vec<Instance>>,
+    instances: Option<Vec<AnyInstance>>,
     series: RunSeries,
 }
 
