@@ -78,7 +78,7 @@ fn raw_instances(plan: &Plan, fmus: &[std::sync::Arc<RawFmu>]) -> Vec<Raw> {
                     Value::Real(v) => reals.push((s.name.as_str(), *v)),
                     Value::Integer(v) => ints.push((s.name.as_str(), *v)),
                     Value::Boolean(v) => bools.push((s.name.as_str(), *v)),
-                    Value::String(_) => panic!("{}: no String settings expected", s.name),
+                    other => panic!("{}: no {other:?} settings expected", s.name),
                 }
             }
             let raw = Raw::new(fmu);

@@ -158,6 +158,9 @@ fn value_text(v: &Value) -> String {
         Value::Integer(i) => i.to_string(),
         Value::Boolean(b) => b.to_string(),
         Value::String(s) => quote(s),
+        Value::Float32(x) => float(f64::from(*x)),
+        Value::Int(i) => i.to_string(),
+        Value::Binary(_) => quote(&v.to_string()),
     }
 }
 

@@ -122,7 +122,9 @@ fn value_f64(v: &Value) -> f64 {
         Value::Real(x) => *x,
         Value::Integer(i) => f64::from(*i),
         Value::Boolean(b) => f64::from(u8::from(*b)),
-        Value::String(_) => f64::NAN,
+        Value::String(_) | Value::Binary(_) => f64::NAN,
+        Value::Float32(x) => f64::from(*x),
+        Value::Int(i) => *i as f64,
     }
 }
 
