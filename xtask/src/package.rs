@@ -106,13 +106,16 @@ pub fn package(out_dir: &Path, platforms: &[Platform]) -> anyhow::Result<Vec<Pat
         written.push(path);
     }
     written.push(closed_loop_ssp(out_dir)?);
-    // The FMI 3.0 archives of the same models, in <out_dir>/fmi3/.
+    // The FMI 3.0 archives of the same models, in <out_dir>/fmi3/, and their closed loop beside
+    // them (<out_dir>/fmi3/ehra_closed_loop.ssp: the same system, bindings and connections).
     written.extend(crate::fmi3::package(&out_dir.join("fmi3"), &platforms)?);
+    written.push(closed_loop_ssp(&out_dir.join("fmi3"))?);
     Ok(written)
 }
 
 /// The SSP 1.0 file of the paper's closed loop, `<out_dir>/ehra_closed_loop.ssp` (the two FMUs
-/// and their connections), written by the harness after both FMUs. The scenarios refer to it.
+/// and their connections), written by the harness after both FMUs. The scenarios refer to the
+/// FMI 2.0 one; `harness paper --system target/fmu/fmi3/ehra_closed_loop.ssp` runs the FMI 3.0 one.
 fn closed_loop_ssp(out_dir: &Path) -> anyhow::Result<PathBuf> {
     let ssp = out_dir.join(SSP_FILE_NAME);
     ehra_study::closed_loop::write_closed_loop_ssp(
