@@ -165,14 +165,59 @@ pub fn info(file: &Path) -> Result<()> {
     // Read from the archive: nothing is unpacked, however large the archive is.
     let fmu = FmuArchive::open(file)?;
     let md = &fmu.model_description;
-    println!(
-        "{} (modelIdentifier {}, guid {})",
-        md.model_name, md.model_identifier, md.guid
-    );
-    println!(
-        "  canHandleVariableCommunicationStepSize={} canGetAndSetFMUstate={} canRunAsynchronuously={}",
-        md.can_handle_variable_step, md.can_get_and_set_state, md.can_run_asynchronously
-    );
+    match &md.fmi3 {
+        None => {
+            println!(
+                "{} (modelIdentifier {}, guid {})",
+                md.model_name, md.model_identifier, md.guid
+            );
+            println!(
+                "  canHandleVariableCommunicationStepSize={} canGetAndSetFMUstate={} canRunAsynchronuously={}",
+                md.can_handle_variable_step, md.can_get_and_set_state, md.can_run_asynchronously
+            );
+        }
+        Some(f3) => {
+            println!(
+                "{} (FMI {}, modelIdentifier {}, instantiationToken {})",
+                md.model_name, f3.version_text, md.model_identifier, md.guid
+            );
+            let interfaces: Vec<&str> = [
+                (f3.co_simulation, "CoSimulation"),
+                (f3.model_exchange, "ModelExchange"),
+                (f3.scheduled_execution, "ScheduledExecution"),
+            ]
+            .into_iter()
+            .filter_map(|(has, name)| has.then_some(name))
+            .collect();
+            println!(
+                "  interfaces: {} (the harness imports CoSimulation)",
+                interfaces.join(", ")
+            );
+            println!(
+                "  canHandleVariableCommunicationStepSize={} canGetAndSetFMUState={} canSerializeFMUState={} \
+                 needsExecutionTool={}",
+                md.can_handle_variable_step,
+                md.can_get_and_set_state,
+                f3.can_serialize_state,
+                md.needs_execution_tool
+            );
+            println!(
+                "  hasEventMode={} providesIntermediateUpdate={} mightReturnEarlyFromDoStep={} \
+                 canReturnEarlyAfterIntermediateUpdate={} fixedInternalStepSize={} maxOutputDerivativeOrder={}",
+                f3.has_event_mode,
+                f3.provides_intermediate_update,
+                f3.might_return_early,
+                f3.can_return_early_after_intermediate_update,
+                f3.fixed_internal_step_size
+                    .map(|s| s.to_string())
+                    .unwrap_or_else(|| "-".into()),
+                f3.max_output_derivative_order
+            );
+        }
+    }
+    for u in md.unsupported() {
+        println!("  the harness cannot run it: {u}");
+    }
     if let Some(e) = md.default_experiment {
         println!(
             "  default experiment: start {:?} stop {:?} step {:?} tolerance {:?}",
@@ -191,7 +236,11 @@ pub fn info(file: &Path) -> Result<()> {
             v.value_reference,
             v.causality.to_string(),
             format!("{:?}", v.variability).to_lowercase(),
-            v.var_type.to_string(),
+            if md.fmi3.is_some() {
+                v.var_type.fmi3_name().to_string()
+            } else {
+                v.var_type.to_string()
+            },
             start,
             v.unit.as_deref().unwrap_or("")
         );

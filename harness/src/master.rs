@@ -73,15 +73,25 @@ pub struct Ended {
     /// The step that it ended: fmi2DoStep(step_start, ·).
     pub step_start: f64,
     pub message: Option<String>,
+    /// The FMU is an FMI 3.0 one (it said so by fmi3DoStep's terminateSimulation).
+    pub fmi3: bool,
 }
 
 impl std::fmt::Display for Ended {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "instance \"{}\" ended the simulation at t = {} s (fmi2DoStep({} s, ·) returned fmi2Discard with fmi2Terminated = true)",
-            self.instance, self.at, self.step_start
-        )?;
+        if self.fmi3 {
+            write!(
+                f,
+                "instance \"{}\" ended the simulation at t = {} s (fmi3DoStep({} s, ·) returned terminateSimulation = true)",
+                self.instance, self.at, self.step_start
+            )?;
+        } else {
+            write!(
+                f,
+                "instance \"{}\" ended the simulation at t = {} s (fmi2DoStep({} s, ·) returned fmi2Discard with fmi2Terminated = true)",
+                self.instance, self.at, self.step_start
+            )?;
+        }
         if let Some(m) = &self.message {
             write!(f, "; the FMU's last message: {m}")?;
         }
@@ -112,6 +122,7 @@ pub fn step<S: Slave>(slave: &mut S, t: f64, h: f64) -> Result<Stepped> {
             at,
             step_start: t,
             message,
+            fmi3: slave.model_description().fmi3.is_some(),
         }),
         StepOutcome::Discarded { .. } => Stepped::Discarded,
     })

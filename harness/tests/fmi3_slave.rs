@@ -191,6 +191,26 @@ fn fmu_states_round_trip() {
     c.free_state(restored).unwrap();
 }
 
+/// `harness info` prints the FMI 3.0 facts and type names (seen failing before info knew FMI 3.0:
+/// it printed "guid" and "Real").
+#[test]
+fn info_prints_the_fmi3_facts() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = fmi3_dir().join("ehra_controller.fmu");
+    let run = common::harness(&["info", fmu.to_str().unwrap()], dir.path());
+    let out = run.stdout();
+    for needle in [
+        "EHRA controller (FMI 3.0, modelIdentifier ehra_controller, instantiationToken {",
+        "interfaces: CoSimulation (the harness imports CoSimulation)",
+        "hasEventMode=false",
+        "canSerializeFMUState=true",
+    ] {
+        assert!(out.contains(needle), "expected `{needle}` in:\n{out}");
+    }
+    let timing = out.lines().find(|l| l.starts_with("timing ")).unwrap();
+    assert!(timing.contains(" Int32 "), "{timing}");
+}
+
 /// A copy of the FMI 3.0 controller with its modelDescription.xml edited by `edit`.
 fn edited_controller(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
     let dst = dir.join(name);
