@@ -77,11 +77,20 @@ fn broken_fmu_files_fail_with_the_file_and_the_reason_and_leave_no_temp_files() 
             vec!["no_model_description.fmu: the archive has no modelDescription.xml at its root"],
         ),
         (
+            "fmi4.fmu",
+            edit_md(|s| s.replacen("fmiVersion=\"2.0\"", "fmiVersion=\"4.0\"", 1)),
+            vec![
+                "fmi4.fmu!/modelDescription.xml:",
+                "fmiVersion is \"4.0\": only FMI 2.0 and FMI 3.0 are supported",
+            ],
+        ),
+        // An FMI 2.0 description relabelled 3.0 is read as FMI 3.0, which names the token.
+        (
             "fmi3.fmu",
             edit_md(|s| s.replacen("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"", 1)),
             vec![
-                "fmi3.fmu!/modelDescription.xml:",
-                "fmiVersion is \"3.0\": only FMI 2.0 is supported",
+                "fmi3.fmu!/modelDescription.xml:2:1:",
+                "lacks the required attribute `instantiationToken`",
             ],
         ),
         (
