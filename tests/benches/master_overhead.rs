@@ -8,7 +8,12 @@
 //! - `harness`: [`harness::run::Stepper`], i.e. the plan built from the SSP and the scenario, the
 //!   dependency-ordered exchanges, the slot buffer and the status checks.
 //!
-//! The difference of the two per-step times is the master's overhead (target ≤ 0.3 µs).
+//! - `harness_fmi3`: the same Stepper on the FMI 3.0 pair (`target/fmu/fmi3/ehra_closed_loop.ssp`,
+//!   the same models behind the `fmi3` adapter, driven by the harness's FMI 3.0 slave).
+//!
+//! The difference of the `direct` and `harness` per-step times is the master's overhead (target
+//! ≤ 0.3 µs); `harness_fmi3` − `harness` is what the FMI 3.0 path costs against the FMI 2.0 one
+//! (both adapters and both slaves together).
 //! Needs the packaged FMUs (`cargo xtask package`; `$EHRA_FMU_DIR` or `<repo>/target/fmu`).
 
 use std::hint::black_box;
@@ -26,9 +31,7 @@ use integration_tests::raw::{Raw, RawFmu};
 
 const STEPS: u64 = 2000;
 
-fn plan() -> (LoadedSystem, tempfile::TempDir, Plan) {
-    let dir = fmu_dir();
-    let ssp = dir.join("ehra_closed_loop.ssp");
+fn load_plan(ssp: std::path::PathBuf) -> (LoadedSystem, tempfile::TempDir, Plan) {
     assert!(
         ssp.is_file(),
         "{} is missing: run `cargo xtask package` (or set EHRA_FMU_DIR)",
@@ -98,7 +101,8 @@ fn vr(plan: &Plan, instance: usize, name: &str) -> u32 {
 }
 
 fn bench(c: &mut Criterion) {
-    let (_system, _tmp, plan) = plan();
+    let (_system, _tmp, plan) = load_plan(fmu_dir().join("ehra_closed_loop.ssp"));
+    let (_system3, _tmp3, plan3) = load_plan(fmu_dir().join("fmi3").join("ehra_closed_loop.ssp"));
     let plant_out = ["theta_meas", "p1_meas", "p2_meas"].map(|n| vr(&plan, 0, n));
     let ctrl_in = ["theta_meas", "p1_meas", "p2_meas"].map(|n| vr(&plan, 1, n));
     let ctrl_u = [vr(&plan, 1, "pump_speed_cmd")];
@@ -145,6 +149,15 @@ fn bench(c: &mut Criterion) {
             timed(
                 iters,
                 || Stepper::new(&plan).unwrap(),
+                |st, k| st.step(black_box(k)).unwrap(),
+            )
+        })
+    });
+    g.bench_function("harness_fmi3", |b| {
+        b.iter_custom(|iters| {
+            timed(
+                iters,
+                || Stepper::new(&plan3).unwrap(),
                 |st, k| st.step(black_box(k)).unwrap(),
             )
         })
