@@ -160,7 +160,7 @@ fn fmu_states_round_trip() {
     c.enter_initialization_mode().unwrap();
     c.exit_initialization_mode().unwrap();
     let mut t = 0.0;
-    let mut run = |c: &mut Instance3, n: usize, t: &mut f64| {
+    let run = |c: &mut Instance3, n: usize, t: &mut f64| {
         let mut out = vec![];
         for k in 0..n {
             c.set_reals(&[th], &[0.01 * k as f64]).unwrap();
@@ -230,7 +230,8 @@ fn edited_controller(dir: &Path, name: &str, edit: impl Fn(String) -> String) ->
 #[test]
 fn clocks_arrays_scheduled_execution_and_execution_tools_are_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: [(&str, Box<dyn Fn(String) -> String>, &str); 5] = [
+    type Edit = Box<dyn Fn(String) -> String>;
+    let cases: [(&str, Edit, &str); 5] = [
         (
             "clock.fmu",
             Box::new(|md: String| {
