@@ -80,6 +80,126 @@ pub enum BaseType {
     String,
 }
 
+/// The value type of a variable, for both versions: FMI 2.0's Real and Integer are FMI 3.0's
+/// Float64 and Int32 (the same C types), so that a connection or a setting checks the same way
+/// in either. FMI 2.0 Enumerations travel through the Integer API; an FMI 3.0 `<Enumeration>`
+/// is read as [`ValueKind::Int64`] (its API) with its `declaredType`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ValueKind {
+    /// FMI 2.0 Real, FMI 3.0 Float64.
+    Real,
+    /// FMI 2.0 Integer, FMI 3.0 Int32.
+    Integer,
+    Boolean,
+    String,
+    /// FMI 2.0 Enumeration (through the Integer API).
+    Enumeration,
+    // FMI 3.0 only:
+    Float32,
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    UInt32,
+    Int64,
+    UInt64,
+    Binary,
+    Clock,
+}
+
+impl ValueKind {
+    /// The FMI function family used to get/set this type.
+    pub fn api(self) -> ValueKind {
+        if self == ValueKind::Enumeration {
+            ValueKind::Integer
+        } else {
+            self
+        }
+    }
+
+    /// The kind an FMI 3.0 description gives this one: an Enumeration travels as Int64 there.
+    pub fn in_fmi3(self) -> ValueKind {
+        if self == ValueKind::Enumeration {
+            ValueKind::Int64
+        } else {
+            self
+        }
+    }
+
+    /// The type element's name in an FMI 3.0 description (`Float64`, `Int32`, ...).
+    pub fn fmi3_name(self) -> &'static str {
+        match self {
+            ValueKind::Real => "Float64",
+            ValueKind::Integer => "Int32",
+            ValueKind::Enumeration => "Enumeration",
+            other => other.fmi2_or_own_name(),
+        }
+    }
+
+    fn fmi2_or_own_name(self) -> &'static str {
+        match self {
+            ValueKind::Real => "Real",
+            ValueKind::Integer => "Integer",
+            ValueKind::Boolean => "Boolean",
+            ValueKind::String => "String",
+            ValueKind::Enumeration => "Enumeration",
+            ValueKind::Float32 => "Float32",
+            ValueKind::Int8 => "Int8",
+            ValueKind::UInt8 => "UInt8",
+            ValueKind::Int16 => "Int16",
+            ValueKind::UInt16 => "UInt16",
+            ValueKind::UInt32 => "UInt32",
+            ValueKind::Int64 => "Int64",
+            ValueKind::UInt64 => "UInt64",
+            ValueKind::Binary => "Binary",
+            ValueKind::Clock => "Clock",
+        }
+    }
+
+    /// The FMI 3.0 type element `name`.
+    pub fn from_fmi3_name(name: &str) -> Option<ValueKind> {
+        Some(match name {
+            "Float64" => ValueKind::Real,
+            "Int32" => ValueKind::Integer,
+            "Boolean" => ValueKind::Boolean,
+            "String" => ValueKind::String,
+            "Enumeration" => ValueKind::Int64,
+            "Float32" => ValueKind::Float32,
+            "Int8" => ValueKind::Int8,
+            "UInt8" => ValueKind::UInt8,
+            "Int16" => ValueKind::Int16,
+            "UInt16" => ValueKind::UInt16,
+            "UInt32" => ValueKind::UInt32,
+            "Int64" => ValueKind::Int64,
+            "UInt64" => ValueKind::UInt64,
+            "Binary" => ValueKind::Binary,
+            "Clock" => ValueKind::Clock,
+            _ => return None,
+        })
+    }
+
+    /// An integer type of FMI 3.0 other than Int32, with its range.
+    pub fn integer_range(self) -> Option<(i128, i128)> {
+        Some(match self {
+            ValueKind::Int8 => (i8::MIN.into(), i8::MAX.into()),
+            ValueKind::UInt8 => (0, u8::MAX.into()),
+            ValueKind::Int16 => (i16::MIN.into(), i16::MAX.into()),
+            ValueKind::UInt16 => (0, u16::MAX.into()),
+            ValueKind::Integer | ValueKind::Enumeration => (i32::MIN.into(), i32::MAX.into()),
+            ValueKind::UInt32 => (0, u32::MAX.into()),
+            ValueKind::Int64 => (i64::MIN.into(), i64::MAX.into()),
+            ValueKind::UInt64 => (0, u64::MAX.into()),
+            _ => return None,
+        })
+    }
+}
+
+impl std::fmt::Display for ValueKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(self, f)
+    }
+}
+
 /// Output dependencies in `<ModelStructure>`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Dependencies {
@@ -304,6 +424,17 @@ impl ScalarVariable {
             _ => panic!("range_int on a non-Integer variable"),
         }
         self
+    }
+
+    /// The kind of its value, as the master's reader reads it back from either rendering.
+    pub const fn kind(&self) -> ValueKind {
+        match self.var_type {
+            VarType::Real { .. } => ValueKind::Real,
+            VarType::Integer { .. } => ValueKind::Integer,
+            VarType::Boolean { .. } => ValueKind::Boolean,
+            VarType::String { .. } => ValueKind::String,
+            VarType::Enumeration { .. } => ValueKind::Enumeration,
+        }
     }
 
     /// The base type of the C API.

@@ -16,110 +16,9 @@ use crate::xml::{XmlError, XmlFile, child, children, parse_bool, parse_double};
 /// the FMUs' descriptions): one schema model for reading and writing.
 pub use model_description::{Causality, Initial, Variability};
 
-/// The value type of a variable, for both versions: FMI 2.0's Real and Integer are FMI 3.0's
-/// Float64 and Int32 (the same C types), so that a connection or a setting checks the same way
-/// in either. FMI 2.0 Enumerations travel through the Integer API; an FMI 3.0 `<Enumeration>`
-/// is read as [`VarType::Int64`] (its API) with its `declaredType`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum VarType {
-    /// FMI 2.0 Real, FMI 3.0 Float64.
-    Real,
-    /// FMI 2.0 Integer, FMI 3.0 Int32.
-    Integer,
-    Boolean,
-    String,
-    /// FMI 2.0 Enumeration (through the Integer API).
-    Enumeration,
-    // FMI 3.0 only:
-    Float32,
-    Int8,
-    UInt8,
-    Int16,
-    UInt16,
-    UInt32,
-    Int64,
-    UInt64,
-    Binary,
-    Clock,
-}
-
-impl VarType {
-    /// The FMI function family used to get/set this type.
-    pub fn api(self) -> VarType {
-        if self == VarType::Enumeration {
-            VarType::Integer
-        } else {
-            self
-        }
-    }
-
-    /// The type element's name in an FMI 3.0 description (`Float64`, `Int32`, ...).
-    pub fn fmi3_name(self) -> &'static str {
-        match self {
-            VarType::Real => "Float64",
-            VarType::Integer => "Int32",
-            VarType::Enumeration => "Enumeration",
-            other => other.fmi2_or_own_name(),
-        }
-    }
-
-    fn fmi2_or_own_name(self) -> &'static str {
-        match self {
-            VarType::Real => "Real",
-            VarType::Integer => "Integer",
-            VarType::Boolean => "Boolean",
-            VarType::String => "String",
-            VarType::Enumeration => "Enumeration",
-            VarType::Float32 => "Float32",
-            VarType::Int8 => "Int8",
-            VarType::UInt8 => "UInt8",
-            VarType::Int16 => "Int16",
-            VarType::UInt16 => "UInt16",
-            VarType::UInt32 => "UInt32",
-            VarType::Int64 => "Int64",
-            VarType::UInt64 => "UInt64",
-            VarType::Binary => "Binary",
-            VarType::Clock => "Clock",
-        }
-    }
-
-    /// The FMI 3.0 type element `name`.
-    pub fn from_fmi3_name(name: &str) -> Option<VarType> {
-        Some(match name {
-            "Float64" => VarType::Real,
-            "Int32" => VarType::Integer,
-            "Boolean" => VarType::Boolean,
-            "String" => VarType::String,
-            "Enumeration" => VarType::Int64,
-            "Float32" => VarType::Float32,
-            "Int8" => VarType::Int8,
-            "UInt8" => VarType::UInt8,
-            "Int16" => VarType::Int16,
-            "UInt16" => VarType::UInt16,
-            "UInt32" => VarType::UInt32,
-            "Int64" => VarType::Int64,
-            "UInt64" => VarType::UInt64,
-            "Binary" => VarType::Binary,
-            "Clock" => VarType::Clock,
-            _ => return None,
-        })
-    }
-
-    /// An integer type of FMI 3.0 other than Int32, with its range.
-    pub fn integer_range(self) -> Option<(i128, i128)> {
-        Some(match self {
-            VarType::Int8 => (i8::MIN.into(), i8::MAX.into()),
-            VarType::UInt8 => (0, u8::MAX.into()),
-            VarType::Int16 => (i16::MIN.into(), i16::MAX.into()),
-            VarType::UInt16 => (0, u16::MAX.into()),
-            VarType::Integer | VarType::Enumeration => (i32::MIN.into(), i32::MAX.into()),
-            VarType::UInt32 => (0, u32::MAX.into()),
-            VarType::Int64 => (i64::MIN.into(), i64::MAX.into()),
-            VarType::UInt64 => (0, u64::MAX.into()),
-            _ => return None,
-        })
-    }
-}
+/// The value type of a variable: the schema model's [`model_description::ValueKind`], which the
+/// writer's variables report too ([`model_description::ScalarVariable::kind`]).
+pub use model_description::ValueKind as VarType;
 
 /// A value of one of the FMI types. Every integer type of FMI 3.0 but Int32 is held as
 /// [`Value::Int`] (an i128 holds Int8 ... UInt64 exactly); the variable's [`VarType`] says which
@@ -154,12 +53,6 @@ impl fmt::Display for Value {
                 Ok(())
             }
         }
-    }
-}
-
-impl fmt::Display for VarType {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self, f)
     }
 }
 
@@ -1021,6 +914,68 @@ mod tests {
             .to_string();
         assert!(e.contains("variable \"x\": unknown initial \"sometimes\""), "{e}");
         assert!(e.starts_with("md.xml:11:"), "{e}");
+    }
+
+    /// One schema model: what the writer renders, in either version, the reader reads back as the
+    /// same kinds, causalities, variabilities and value references (seen failing with the FMI 3.0
+    /// reader mapping `Int32` to Int64: the Integer variable came back as Int64).
+    #[test]
+    fn the_writer_and_the_reader_share_the_value_kinds() {
+        use model_description as w;
+        static VARS: [w::ScalarVariable; 5] = [
+            w::ScalarVariable::real("u", 1).input().start(0.0).unit("rad"),
+            w::ScalarVariable::real("y", 2)
+                .output()
+                .unit("rad")
+                .depends_on(&[1]),
+            w::ScalarVariable::integer("n", 3).parameter().start_int(2),
+            w::ScalarVariable::boolean("on", 4).parameter().start_bool(true),
+            w::ScalarVariable::enumeration("law", 5, "Law")
+                .parameter()
+                .start_int(1),
+        ];
+        static LAW: [w::EnumerationType; 1] = [w::EnumerationType {
+            name: "Law",
+            items: &[("P", 1, "proportional"), ("PI", 2, "with integral")],
+        }];
+        let info = w::ModelInfo {
+            model_name: "kinds",
+            model_identifier: "kinds",
+            description: "",
+            author: "",
+            version: "1",
+            generation_tool: "test",
+            variables: &VARS,
+            enumeration_types: &LAW,
+            real_types: &[],
+            log_categories: w::STANDARD_LOG_CATEGORIES,
+            default_experiment: w::DefaultExperiment {
+                start_time: 0.0,
+                stop_time: 1.0,
+                tolerance: None,
+                step_size: 0.1,
+            },
+            capabilities: w::ModelCapabilities::DEFAULT,
+            model_exchange: None,
+        };
+        for (xml, fmi3) in [
+            (w::render(&info).unwrap(), false),
+            (w::render_fmi3(&info).unwrap(), true),
+        ] {
+            let md = ModelDescription::parse(Path::new("kinds.xml"), &xml).unwrap();
+            for v in &VARS {
+                let r = md
+                    .variable(v.name)
+                    .unwrap_or_else(|| panic!("{} not read back", v.name));
+                let kind = if fmi3 { v.kind().in_fmi3() } else { v.kind() };
+                assert_eq!(
+                    (r.var_type, r.causality, r.variability, r.value_reference),
+                    (kind, v.causality, v.variability, v.value_reference),
+                    "{} (FMI 3.0: {fmi3})",
+                    v.name
+                );
+            }
+        }
     }
 
     #[test]
