@@ -1,4 +1,4 @@
-//! `harness`: an FMI 2.0 Co-Simulation master. It loads FMUs through their C ABI (never by linking
+//! `harness`: an FMI 2.0 and FMI 3.0 Co-Simulation master. It loads FMUs through their C ABI (never by linking
 //! a model crate), wires them from an SSP 1.0 system description, runs TOML scenarios with a
 //! fixed-step algorithm ordered by the FMUs' declared dependencies, and records CSV files.
 

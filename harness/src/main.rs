@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 use harness::cli;
 use harness::plan::Override;
 
-/// harness: an FMI 2.0 Co-Simulation master for FMUs wired by an SSP 1.0 system file.
+/// harness: an FMI 2.0 and FMI 3.0 Co-Simulation master for FMUs wired by an SSP 1.0 system file.
 ///
 /// It loads `.fmu` files through their C API, as any FMI tool does, steps them with a fixed
 /// communication step in the order their declared dependencies require, and writes CSV files

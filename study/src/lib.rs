@@ -1,6 +1,6 @@
 //! `ehra-study`: the applications of the `harness` master to the EHRA of the paper. It is the only
 //! crate that knows the variables `plant.theta`, the controller ids, the claim thresholds and the
-//! closed loop's wiring; the master itself stays a general FMI 2.0 Co-Simulation master.
+//! closed loop's wiring; the master itself stays a general FMI 2.0 and 3.0 Co-Simulation master.
 //!
 //! - [`paper`]: `harness paper`, every scenario × the four controllers, then [`write_study`];
 //! - [`write_study`] and its modules: from the recorded runs (scenario × controller) to the SPEC §6

@@ -1,6 +1,7 @@
 //! Loading FMUs through their C ABI and driving them as co-simulation slaves: [`Slave`] is what
-//! the master needs of one, [`Instance`] its FMI 2.0 implementation, whose every call goes through
-//! one checked call point ([`call`] describes each call once).
+//! the master needs of one, [`Instance`] its FMI 2.0 implementation and [`Instance3`] its FMI 3.0
+//! one, each of whose calls goes through one checked call point ([`call`] describes each call
+//! once, `call::v3` the FMI 3.0 ones); [`AnyInstance`] is either, by the FMU's `fmiVersion`.
 
 pub mod any;
 pub mod archive;

@@ -1,7 +1,7 @@
 //! What the master's loops need of one co-simulation slave, independent of the FMI version: the
 //! [`Slave`] trait, the outcome of a step and the error of a failed call. The FMI 2.0
-//! implementation is [`crate::fmu::Instance`]; FMI 3.0 will be a second implementation beside it,
-//! and every FMI-version detail (C types, status values, the function names) stays inside the
+//! implementation is [`crate::fmu::Instance`], the FMI 3.0 one [`crate::fmu::Instance3`]
+//! ([`crate::fmu::AnyInstance`] picks one by the FMU's description), and every FMI-version detail (C types, status values, the function names) stays inside the
 //! implementations.
 //!
 //! Call order (as libcosim documents its slave): `setup_experiment` → (set parameters) →
