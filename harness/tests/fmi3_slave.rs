@@ -292,3 +292,65 @@ fn clocks_arrays_scheduled_execution_and_execution_tools_are_refused_by_name() {
     );
     assert!(!dir.path().join("x.csv").exists());
 }
+
+/// fmi3DoStep's Discard (the plant's solver limited to one internal step per communication step,
+/// which needs two) is a discarded step, not an error: the outcome carries lastSuccessfulTime,
+/// fmi3DoStep is then refused, outputs and terminate still allowed (seen failing with Discard
+/// judged as strictly as Error: do_step returned Err). `harness simulate` redoes such steps in
+/// halves (five internal steps allowed), and its CSV is the FMI 2.0 plant's byte for byte.
+#[test]
+fn a_discarded_fmi3_step_is_an_outcome_and_simulate_redoes_it_as_for_fmi2() {
+    let fmu = Fmu::load(&fmi3_dir().join("ehra_plant.fmu")).unwrap();
+    let mut p = Instance3::new(fmu.clone(), "p", false).unwrap();
+    p.set_integers(&[vr(&fmu, "solver_max_substeps")], &[1]).unwrap();
+    p.setup_experiment(None, 0.0, None).unwrap();
+    p.enter_initialization_mode().unwrap();
+    p.exit_initialization_mode().unwrap();
+    match p.do_step(0.0, 0.01).unwrap() {
+        StepOutcome::Discarded { last_successful, .. } => {
+            let t = last_successful.expect("the plant says where it stopped");
+            assert!((0.0..0.01).contains(&t), "{t}");
+        }
+        other => panic!("not discarded: {other:?}"),
+    }
+    refused_because(&p.do_step(0.0, 0.01).unwrap_err(), "illegal in state stepFailed");
+    let mut y = [0.0];
+    p.get_reals(&[vr(&fmu, "theta")], &mut y).unwrap();
+    p.terminate().unwrap();
+
+    let dir = tempfile::tempdir().unwrap();
+    let mut csvs = Vec::new();
+    for (tag, path) in [
+        ("fmi2", common::fmu_dir().join("ehra_plant.fmu")),
+        ("fmi3", fmi3_dir().join("ehra_plant.fmu")),
+    ] {
+        let out = format!("{tag}.csv");
+        let args = [
+            "simulate",
+            path.to_str().unwrap(),
+            "-o",
+            &out,
+            "--stop-time",
+            "0.05",
+            "--step",
+            "0.01",
+            "--start",
+            "solver_max_substeps=5",
+            "--start",
+            "pump_speed_cmd=100",
+        ];
+        let run = common::harness(&args, dir.path());
+        assert_eq!(run.out.status.code(), Some(0), "{tag}: {}", run.stderr());
+        // The steps were discarded and redone (the FMU's Discard messages), not taken whole.
+        assert!(
+            run.stderr().contains(&format!("{tag}Discard")),
+            "{tag}: {}",
+            run.stderr()
+        );
+        csvs.push(std::fs::read(dir.path().join(&out)).unwrap());
+    }
+    assert!(
+        csvs[0].len() > 200 && csvs[0] == csvs[1],
+        "the FMI 3.0 plant's CSV differs"
+    );
+}
