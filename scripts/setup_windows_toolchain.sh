@@ -11,24 +11,13 @@
 # lists it).
 set -euo pipefail
 
+here="$(dirname "${BASH_SOURCE[0]}")"
 # shellcheck source=apt_install.sh
-source "$(dirname "${BASH_SOURCE[0]}")/apt_install.sh"
+source "$here/apt_install.sh"
+# shellcheck source=debian_rust.sh
+source "$here/debian_rust.sh"
 
-# The std sources Debian ships with rust-web-src (what -Zbuild-std compiles).
-rust_src=/usr/lib/rustlib/src/rust/library
-
-if [ ! -x /usr/bin/rustc ] || [ ! -x /usr/bin/cargo ] || [ ! -d "$rust_src" ]; then
-    if ! grep -qsE '^[^#]*bookworm-security' /etc/apt/sources.list /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources; then
-        echo "setup_windows_toolchain: adding the bookworm-security apt suite"
-        printf '%s\n' 'Types: deb' 'URIs: http://deb.debian.org/debian-security' \
-            'Suites: bookworm-security' 'Components: main' \
-            'Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg' |
-            "${sudo_cmd[@]}" tee /etc/apt/sources.list.d/bookworm-security.sources >/dev/null
-        apt_updated=false
-    fi
-    echo "setup_windows_toolchain: installing rustc-web cargo-web rust-web-src (bookworm-security)"
-    apt_install -t bookworm-security rustc-web cargo-web rust-web-src
-fi
+install_debian_rust
 
 if ! command -v x86_64-w64-mingw32-gcc >/dev/null 2>&1; then
     echo "setup_windows_toolchain: installing gcc-mingw-w64-x86-64"

@@ -13,7 +13,6 @@ use anyhow::Context;
 use crate::fmus::{self, Fmu};
 use crate::paths::repo_root;
 use crate::platform::{Packaging, Platform};
-use crate::win64;
 use harness::zip_writer::{Entry, write_zip};
 
 /// One FMI 3.0 FMU: the FMI 2.0 entry it shares its model and table with, and its own cdylib.
@@ -66,11 +65,7 @@ pub fn render(f: &Fmu3) -> anyhow::Result<String> {
 
 /// The built FMI 3.0 library of `f` for one platform.
 fn library_path(f: &Fmu3, platform: Platform) -> anyhow::Result<PathBuf> {
-    Ok(if platform == Platform::host()? {
-        platform.host_build_output(f.library)
-    } else {
-        win64::output(f.library)
-    })
+    crate::package::cross_or_host_output(platform, f.library)
 }
 
 /// The entries of one FMI 3.0 `.fmu`, in their fixed order: description, one binary per

@@ -10,6 +10,7 @@
 //! - `wine-check`: the win64 binaries' checks under Wine (the last step of `test`)
 //! - `work-precision`: the plant solver's work–precision study into `target/work-precision/`
 
+mod cross;
 mod docs;
 mod fmi3;
 mod fmus;
@@ -42,8 +43,9 @@ enum Command {
     /// Build the FMUs: target/fmu/ehra_plant.fmu, target/fmu/ehra_controller.fmu (and the .ssp).
     Package {
         /// Platforms to carry binaries for (repeat or comma-separate); by default the host's and,
-        /// on Linux, win64 (cross-built). `--platform linux64` is the quick local loop.
-        #[arg(long = "platform", value_parser = platform::parse_fmi2, value_delimiter = ',')]
+        /// on Linux, win64 and aarch64-linux (cross-built; aarch64-linux in the FMI 3.0 archives
+        /// only). `--platform linux64` is the quick local loop.
+        #[arg(long = "platform", value_parser = platform::parse, value_delimiter = ',')]
         platforms: Vec<platform::Platform>,
     },
     /// Run the whole test suite, stopping at the first failure.
@@ -61,6 +63,10 @@ enum Command {
     /// Check the packaged win64 binaries (exports, imports; S1 and hardening under Wine), the
     /// last step of `cargo xtask test`.
     WineCheck,
+    /// Check the packaged FMI 3.0 binaries of every platform (exports, imports, glibc versions;
+    /// S1 and the plant's ME through the FMI 3.0 C host on x86_64-linux, under Wine and under
+    /// qemu-aarch64, bit-identical to the FMI 2.0 host), a step of `cargo xtask test`.
+    Fmi3Check,
     /// Package the host's binaries into target/fmu-host/, then run every study in studies/ (or
     /// those named) with `harness sweep --system target/fmu-host/ehra_closed_loop.ssp`.
     Sweep {
@@ -107,6 +113,7 @@ fn main() -> anyhow::Result<()> {
         }
         Command::Golden => golden::write()?,
         Command::WineCheck => wine_check::run()?,
+        Command::Fmi3Check => wine_check::run_fmi3()?,
         Command::Sweep {
             studies,
             harness_args,

@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
+use crate::cross;
 use crate::fmus::{self, Fmu};
 use crate::paths::{repo_root, target_dir};
 use crate::platform::{self, Packaging, Platform};
 use crate::run::cargo;
-use crate::win64;
 use harness::zip_writer::{Entry, write_zip};
 
 /// Where the packaged FMUs go: `<target>/fmu` (`target/fmu` unless `CARGO_TARGET_DIR` is set).
@@ -67,7 +67,7 @@ pub fn package_test_fmus(dir: &Path, platforms: &[Platform]) -> anyhow::Result<V
         println!("packaged {} (test only)", path.display());
         written.push(path);
     }
-    let mut platforms = platforms.to_vec();
+    let mut platforms = platform::fmi2_only(platforms);
     platforms.sort();
     platforms.dedup();
     let rust_fmus = fmus::test_only();
@@ -91,9 +91,11 @@ pub fn package(out_dir: &Path, platforms: &[Platform]) -> anyhow::Result<Vec<Pat
     if fmus.is_empty() {
         bail!("no FMUs are registered in xtask/src/fmus.rs");
     }
-    let mut platforms = platforms.to_vec();
-    platforms.sort();
-    platforms.dedup();
+    let mut all_platforms = platforms.to_vec();
+    all_platforms.sort();
+    all_platforms.dedup();
+    // aarch64-linux has no FMI 2.0 folder: the FMI 2.0 archives stay as they were.
+    let platforms = platform::fmi2_only(&all_platforms);
     let packages: Vec<&str> = fmus.iter().map(|f| f.cdylib_package).collect();
     for &p in &platforms {
         build(p, &packages)?;
@@ -107,7 +109,7 @@ pub fn package(out_dir: &Path, platforms: &[Platform]) -> anyhow::Result<Vec<Pat
     }
     written.push(closed_loop_ssp(out_dir)?);
     // The FMI 3.0 archives of the same models, in <out_dir>/fmi3/.
-    written.extend(crate::fmi3::package(&out_dir.join("fmi3"), &platforms)?);
+    written.extend(crate::fmi3::package(&out_dir.join("fmi3"), &all_platforms)?);
     Ok(written)
 }
 
@@ -126,7 +128,7 @@ fn closed_loop_ssp(out_dir: &Path) -> anyhow::Result<PathBuf> {
 }
 
 /// Release-builds `packages` (cdylibs) for one platform: natively for the host, else by the
-/// cross build (win64 from Linux only).
+/// cross build (win64 and aarch64-linux from x86_64 Linux only).
 pub fn build(platform: Platform, packages: &[&str]) -> anyhow::Result<()> {
     // One cargo invocation per FMU: cargo unifies the features of everything one invocation
     // builds, and the controller's nalgebra turns on num-traits' `std`, with which the plant's
@@ -140,29 +142,34 @@ pub fn build(platform: Platform, packages: &[&str]) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    match (host, platform) {
-        (Platform::X86_64Linux, Platform::X86_64Windows) => {
+    match (host, cross::of(platform)) {
+        (Platform::X86_64Linux, Some(target)) => {
             for p in packages {
-                win64::build(&[p])?;
+                target.build(&[p])?;
             }
             Ok(())
         }
-        _ => bail!(
-            "cannot build the {} binary on this {} host: package with `--platform {}`",
-            platform.fmi_name(),
-            host.fmi_name(),
-            host.fmi_name()
-        ),
+        _ => {
+            bail!("cannot build the {platform} binary on this {host} host: package with `--platform {host}`")
+        }
     }
 }
 
 /// The built shared library of an FMU for one platform.
 fn library_path(f: &Fmu, platform: Platform) -> anyhow::Result<PathBuf> {
-    Ok(if platform == platform::host()? {
-        platform.host_build_output(f.identifier)
-    } else {
-        win64::output(f.identifier)
-    })
+    cross_or_host_output(platform, f.identifier)
+}
+
+/// Where the build of `platform` leaves the library `identifier`: the host build's folder for
+/// the host, the cross build's for a cross target.
+pub fn cross_or_host_output(platform: Platform, identifier: &str) -> anyhow::Result<PathBuf> {
+    if platform == platform::host()? {
+        return Ok(platform.host_build_output(identifier));
+    }
+    match cross::of(platform) {
+        Some(target) => Ok(target.output(identifier)),
+        None => bail!("no cross build for {platform} on this host"),
+    }
 }
 
 /// The entries of one `.fmu`, in their fixed order: the description, one binary per platform

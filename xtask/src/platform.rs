@@ -3,8 +3,9 @@
 //! `cargo xtask package` accepts has one), which of them this host can build, and where a host
 //! build leaves its library.
 //!
-//! On Linux, `cargo xtask package` builds `linux64` natively and `win64` with a cross toolchain
-//! ([`crate::win64`]); on macOS and Windows it builds the host's own binary (`darwin64`, `win64`).
+//! On Linux, `cargo xtask package` builds `linux64` natively and `win64` and `aarch64-linux` with
+//! cross toolchains ([`crate::cross`]); on macOS and Windows it builds the host's own binary
+//! (`darwin64`, `win64`).
 
 use std::path::PathBuf;
 
@@ -14,7 +15,16 @@ pub use fmi_platform::Platform;
 use crate::paths::target_dir;
 
 /// `--platform NAME`: an FMI 2.0 folder name (`linux64`, `win64`, `darwin64`) or an FMI 3.0
-/// tuple of a platform that has one.
+/// tuple: of a platform that has an FMI 2.0 folder, or `aarch64-linux` (FMI 3.0 archives only).
+pub fn parse(name: &str) -> Result<Platform, String> {
+    match name.parse::<Platform>() {
+        Ok(Platform::Aarch64Linux) => Ok(Platform::Aarch64Linux),
+        _ => parse_fmi2(name),
+    }
+}
+
+/// An FMI 2.0 folder name (`linux64`, `win64`, `darwin64`) or an FMI 3.0 tuple of a platform
+/// that has one.
 pub fn parse_fmi2(name: &str) -> Result<Platform, String> {
     let p: Platform = name
         .parse()
@@ -57,6 +67,15 @@ impl Packaging for Platform {
     }
 }
 
+/// The platforms of `platforms` that FMI 2.0 archives can carry (those with an FMI 2.0 folder).
+pub fn fmi2_only(platforms: &[Platform]) -> Vec<Platform> {
+    platforms
+        .iter()
+        .copied()
+        .filter(|p| p.fmi2_folder().is_some())
+        .collect()
+}
+
 /// The platform this xtask runs on, if an FMI 2.0 FMU can carry a binary for it.
 pub fn host() -> anyhow::Result<Platform> {
     let host = Platform::host()?;
@@ -64,12 +83,37 @@ pub fn host() -> anyhow::Result<Platform> {
 }
 
 /// What `cargo xtask package` builds without `--platform`: the host's binary, and on Linux
-/// also win64 (cross-built).
+/// also win64 and aarch64-linux (cross-built; aarch64-linux goes into the FMI 3.0 archives only,
+/// FMI 2.0 names no folder for it).
 pub fn default_set() -> anyhow::Result<Vec<Platform>> {
     let host = host()?;
     Ok(if host == Platform::X86_64Linux {
-        vec![Platform::X86_64Linux, Platform::X86_64Windows]
+        vec![
+            Platform::X86_64Linux,
+            Platform::X86_64Windows,
+            Platform::Aarch64Linux,
+        ]
     } else {
         vec![host]
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Seen to fail with `parse` delegating to `parse_fmi2` alone (aarch64-linux refused).
+    #[test]
+    fn aarch64_linux_is_a_package_platform_for_fmi3_only() {
+        assert_eq!(parse("aarch64-linux"), Ok(Platform::Aarch64Linux));
+        assert_eq!(parse("linux64"), Ok(Platform::X86_64Linux));
+        assert!(parse("aarch64-darwin").is_ok() && parse("linux32").is_err());
+        assert!(parse_fmi2("aarch64-linux").is_err());
+        let all = [
+            Platform::X86_64Linux,
+            Platform::X86_64Windows,
+            Platform::Aarch64Linux,
+        ];
+        assert_eq!(fmi2_only(&all), [Platform::X86_64Linux, Platform::X86_64Windows]);
+    }
 }

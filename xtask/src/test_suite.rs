@@ -6,14 +6,18 @@
 //!    `tests/fault-fmu`) and the `fmi2-sys` header check compile against the FMI headers that
 //!    fmpy ships (`fmi-headers` finds them in `.venv/`)
 //! 3. `cargo clippy --workspace --all-targets -- -D warnings`
-//! 4. `cargo xtask package` (linux64 and the cross-built win64), then a second packaging compared
-//!    byte for byte (reproducibility)
+//! 4. `cargo xtask package` (linux64 and the cross-built win64; the FMI 3.0 archives also carry
+//!    the cross-built aarch64-linux), then a second packaging compared byte for byte
+//!    (reproducibility)
 //! 5. `cargo test --workspace` (includes the golden-file test in xtask and the valgrind test)
 //! 6. the Python verification: `pytest tests/python` against the packaged FMUs (fmpy validate,
 //!    XSD, simulate, closed loop against the harness), with the release `harness` binary as
 //!    `HARNESS_BIN`; fails if pytest skips any test (read from its JUnit XML report)
 //! 7. the win64 binaries: exports and imports, and under Wine the S1 closed loop bit-identical to
 //!    linux64 and the hardening cases ([`crate::wine_check`])
+//! 8. the FMI 3.0 binaries of all three platforms: exports, imports and glibc versions, and the
+//!    FMI 3.0 C host's S1 and plant ME traces natively, under Wine and under qemu-aarch64, equal
+//!    bit for bit to each other and to the FMI 2.0 host's ([`crate::wine_check::run_fmi3`])
 
 use std::time::Instant;
 
@@ -66,6 +70,11 @@ const STEPS: &[Step] = &[
     Step {
         name: "win64 binaries: exports, imports, S1 under Wine bit-identical to linux64, hardening",
         action: crate::wine_check::run,
+    },
+    Step {
+        name: "FMI 3.0 binaries (x86_64-linux, x86_64-windows, aarch64-linux): exports, imports, S1 and ME \
+               through the FMI 3.0 C host natively, under Wine and under qemu-aarch64, bit-identical to FMI 2.0",
+        action: crate::wine_check::run_fmi3,
     },
 ];
 

@@ -26,9 +26,12 @@
 //! both platforms, against the standard's headers), [`traces`] (the closed loop's plan, the
 //! harness's own run of it, and the bit-for-bit comparison).
 
+mod fmi3;
 mod hosts;
 mod symbols;
 mod traces;
+
+pub use fmi3::run as run_fmi3;
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -250,13 +253,20 @@ pub fn run() -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Unpacks `binaries/<platform>/<id>.<ext>` of a packaged FMU into `<work>/<platform>/`.
+/// Unpacks `binaries/<platform>/<id>.<ext>` of a packaged FMI 2.0 FMU into `<work>/<platform>/`.
 fn extract(fmu: &Path, platform: Platform, identifier: &str, work: &Path) -> anyhow::Result<PathBuf> {
-    let member = format!(
-        "binaries/{}/{}",
-        platform.fmi_name(),
-        platform.fmu_library_name(identifier)
-    );
+    extract_from(fmu, platform.fmi_name(), platform, identifier, work)
+}
+
+/// Unpacks `binaries/<folder>/<id>.<ext>` of a packaged FMU into `<work>/<folder>/`.
+fn extract_from(
+    fmu: &Path,
+    folder: &str,
+    platform: Platform,
+    identifier: &str,
+    work: &Path,
+) -> anyhow::Result<PathBuf> {
+    let member = format!("binaries/{folder}/{}", platform.fmu_library_name(identifier));
     let file = std::fs::File::open(fmu)
         .with_context(|| format!("opening {} (run `cargo xtask package`)", fmu.display()))?;
     let mut zip = zip::ZipArchive::new(file).with_context(|| format!("reading {}", fmu.display()))?;
@@ -265,7 +275,7 @@ fn extract(fmu: &Path, platform: Platform, identifier: &str, work: &Path) -> any
         .with_context(|| format!("{} has no {member}", fmu.display()))?;
     let mut data = Vec::new();
     entry.read_to_end(&mut data)?;
-    let dir = work.join(platform.fmi_name());
+    let dir = work.join(folder);
     std::fs::create_dir_all(&dir)?;
     let path = dir.join(platform.fmu_library_name(identifier));
     std::fs::write(&path, data)?;
@@ -290,24 +300,70 @@ impl Wine {
     }
 
     fn run(&self, exe: &Path, args: &[String]) -> anyhow::Result<Output> {
-        Command::new(WINE)
-            .arg(exe)
+        let mut cmd = Command::new(WINE);
+        cmd.arg(exe)
             .args(args)
             .current_dir(exe.parent().context("the host has a directory")?)
             .env("WINEPREFIX", &self.prefix)
             .env("WINEDEBUG", "-all")
             .env("WINEDLLOVERRIDES", "mscoree,mshtml=")
-            .env_remove("DISPLAY")
-            .output()
-            .with_context(|| format!("running {WINE} {}", exe.display()))
+            .env_remove("DISPLAY");
+        output_within(cmd, &format!("{WINE} {}", exe.display()))
     }
 }
 
 fn host_output(exe: &Path, args: &[String]) -> anyhow::Result<Output> {
-    Command::new(exe)
-        .args(args)
-        .output()
-        .with_context(|| format!("running {}", exe.display()))
+    let mut cmd = Command::new(exe);
+    cmd.args(args);
+    output_within(cmd, &exe.display().to_string())
+}
+
+/// How long one host run may take (S1 under qemu-aarch64 takes seconds; Wine's first start in a
+/// new prefix well under a minute).
+const HOST_RUN_LIMIT: std::time::Duration = std::time::Duration::from_secs(300);
+
+/// Runs `cmd` to its end and returns what it printed; killed, and an error naming `what`, after
+/// [`HOST_RUN_LIMIT`].
+fn output_within(mut cmd: Command, what: &str) -> anyhow::Result<Output> {
+    use std::process::Stdio;
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .with_context(|| format!("running {what}"))?;
+    let reader = |pipe: Option<Box<dyn Read + Send>>| {
+        std::thread::spawn(move || {
+            let mut data = Vec::new();
+            if let Some(mut p) = pipe {
+                let _ = p.read_to_end(&mut data);
+            }
+            data
+        })
+    };
+    let stdout = reader(child.stdout.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
+    let stderr = reader(child.stderr.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
+    let deadline = std::time::Instant::now() + HOST_RUN_LIMIT;
+    let status = loop {
+        if let Some(status) = child.try_wait().with_context(|| format!("waiting for {what}"))? {
+            break status;
+        }
+        if std::time::Instant::now() >= deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            bail!(
+                "{what} did not finish within {} s and was killed",
+                HOST_RUN_LIMIT.as_secs()
+            );
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let join = |h: std::thread::JoinHandle<Vec<u8>>| h.join().unwrap_or_default();
+    Ok(Output {
+        status,
+        stdout: join(stdout),
+        stderr: join(stderr),
+    })
 }
 
 /// The host's stdout when it exited with 0, else an error with everything it printed.

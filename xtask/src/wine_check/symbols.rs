@@ -1,6 +1,7 @@
-//! The symbol audit of the packaged binaries: each DLL and each `.so` exports exactly the FMI 2.0
-//! functions of its interfaces (the Co-Simulation set, and the Model Exchange set too when its
-//! table offers Model Exchange), each DLL imports only DLLs every Windows has, and no binary
+//! The symbol audit of the packaged binaries: each FMI 2.0 DLL and `.so` exports exactly the
+//! FMI 2.0 functions of its interfaces (the Co-Simulation set, and the Model Exchange set too when
+//! its table offers Model Exchange); each FMI 3.0 one exactly the FMI 3.0 API ([`Api`]); each DLL
+//! imports only DLLs every Windows has, each `.so` only the C runtime's libraries; no binary
 //! imports a transcendental function of the platform's C library.
 
 use std::collections::BTreeSet;
@@ -87,6 +88,51 @@ pub(super) fn parse_objdump_p(text: &str) -> PeInterface {
     pe
 }
 
+/// The exported API a binary is audited against.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Api {
+    /// FMI 2.0: the common and Co-Simulation functions, plus the Model Exchange ones when the
+    /// FMU offers Model Exchange (FMI 2.0 has a binary export the functions of its interfaces).
+    Fmi2 { model_exchange: bool },
+    /// FMI 3.0: every function of `fmi3Functions.h` (`fmi3_sys::SIGNATURES`), whatever the
+    /// interfaces the description declares: FMI 3.0 (made explicit in 3.0.1) has a binary export
+    /// the whole API, functions of interfaces it does not declare included (they return
+    /// fmi3Error; fmpy resolves them all when it loads an FMI 3.0 binary).
+    Fmi3,
+}
+
+impl Api {
+    pub(super) fn expected(self) -> BTreeSet<String> {
+        match self {
+            Api::Fmi2 { model_exchange } => expected_exports(model_exchange),
+            Api::Fmi3 => fmi3_sys::SIGNATURES.iter().map(|s| s.name.to_owned()).collect(),
+        }
+    }
+
+    fn describe(self) -> &'static str {
+        match self {
+            Api::Fmi2 { model_exchange } => {
+                if model_exchange {
+                    "FMI 2.0 Co-Simulation and Model Exchange"
+                } else {
+                    "FMI 2.0 Co-Simulation"
+                }
+            }
+            Api::Fmi3 => "FMI 3.0 API",
+        }
+    }
+}
+
+/// The shared libraries an FMU `.so` may need (`DT_NEEDED`): the C runtime's, which every Linux
+/// with glibc has (`libgcc_s`: the unwinder a panic caught at the ABI needs).
+pub(super) const ALLOWED_NEEDED: &[&str] = &[
+    "libc.so.6",
+    "libm.so.6",
+    "libgcc_s.so.1",
+    "ld-linux-x86-64.so.2",
+    "ld-linux-aarch64.so.1",
+];
+
 /// The functions a binary must export: the common and Co-Simulation ones, plus the Model
 /// Exchange ones when the FMU offers Model Exchange.
 pub(super) fn expected_exports(model_exchange: bool) -> BTreeSet<String> {
@@ -102,47 +148,146 @@ pub(super) fn expected_exports(model_exchange: bool) -> BTreeSet<String> {
         .collect()
 }
 
-fn interfaces(model_exchange: bool) -> &'static str {
-    if model_exchange {
-        "Co-Simulation and Model Exchange"
-    } else {
-        "Co-Simulation"
-    }
-}
-
-/// The exports must be exactly `expected`; the error names the extra and the missing ones.
-fn check_exports(binary: &Path, exports: &BTreeSet<String>, model_exchange: bool) -> anyhow::Result<()> {
-    let expected = expected_exports(model_exchange);
+/// The exports must be exactly `api`'s; the error names the extra and the missing ones.
+fn check_exports(binary: &Path, exports: &BTreeSet<String>, api: Api) -> anyhow::Result<()> {
+    let expected = api.expected();
     ensure!(
         *exports == expected,
-        "{} must export exactly the {} FMI 2.0 {} functions; extra: {:?}, missing: {:?}",
+        "{} must export exactly the {} {} functions; extra: {:?}, missing: {:?}",
         binary.display(),
         expected.len(),
-        interfaces(model_exchange),
+        api.describe(),
         exports.difference(&expected).collect::<Vec<_>>(),
         expected.difference(exports).collect::<Vec<_>>()
     );
     Ok(())
 }
 
-/// The defined dynamic symbols of an ELF shared object (`objdump -T`, not `*UND*`), which must
-/// be exactly the FMI functions of its interfaces.
-pub(super) fn check_elf_exports(so: &Path, model_exchange: bool) -> anyhow::Result<()> {
-    let out = Command::new("objdump")
+/// The objdump that reads an ELF of this processor (the host's binutils read x86_64 only).
+pub(super) fn objdump_for(so: &Path) -> &'static str {
+    if so.components().any(|c| c.as_os_str() == "aarch64-linux") {
+        "aarch64-linux-gnu-objdump"
+    } else {
+        "objdump"
+    }
+}
+
+fn objdump_t(so: &Path) -> anyhow::Result<String> {
+    let objdump = objdump_for(so);
+    let out = Command::new(objdump)
         .arg("-T")
         .arg(so)
         .output()
-        .context("running objdump -T")?;
-    ensure!(out.status.success(), "objdump -T {} failed", so.display());
-    let exports = elf_exports(&String::from_utf8_lossy(&out.stdout));
-    check_exports(so, &exports, model_exchange)?;
+        .with_context(|| format!("running {objdump} -T"))?;
+    ensure!(out.status.success(), "{objdump} -T {} failed", so.display());
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// The defined dynamic symbols of an ELF shared object (`objdump -T`, not `*UND*`), which must
+/// be exactly the FMI functions of its interfaces.
+pub(super) fn check_elf_exports(so: &Path, model_exchange: bool) -> anyhow::Result<()> {
+    check_elf_api(so, Api::Fmi2 { model_exchange })
+}
+
+/// [`check_elf_exports`] for any [`Api`].
+pub(super) fn check_elf_api(so: &Path, api: Api) -> anyhow::Result<()> {
+    let exports = elf_exports(&objdump_t(so)?);
+    check_exports(so, &exports, api)?;
     println!(
         "wine check: {} exports the {} {} functions only",
         so.display(),
         exports.len(),
-        interfaces(model_exchange)
+        api.describe()
     );
     Ok(())
+}
+
+/// What an ELF shared object needs of the system: its `DT_NEEDED` libraries (`readelf -d`,
+/// which reads every processor's ELF) and the newest glibc symbol version it binds to.
+#[derive(Debug, PartialEq)]
+pub(super) struct ElfNeeds {
+    pub(super) needed: Vec<String>,
+    /// The highest `GLIBC_x.y` of its undefined dynamic symbols, as (x, y).
+    pub(super) max_glibc: Option<(u32, u32)>,
+    /// The symbols that bind to `max_glibc`.
+    pub(super) max_glibc_symbols: Vec<String>,
+}
+
+/// The `Shared library: [name]` entries of `readelf -d` output.
+pub(super) fn parse_needed(readelf_d: &str) -> Vec<String> {
+    readelf_d
+        .lines()
+        .filter(|l| l.contains("(NEEDED)"))
+        .filter_map(|l| l.split_once('[').and_then(|(_, r)| r.split_once(']')))
+        .map(|(name, _)| name.to_owned())
+        .collect()
+}
+
+/// The highest `GLIBC_x.y` version of the undefined symbols of `objdump -T` output, with the
+/// symbols that need it.
+pub(super) fn max_glibc_version(objdump_t: &str) -> (Option<(u32, u32)>, Vec<String>) {
+    let mut best: Option<(u32, u32)> = None;
+    let mut symbols = Vec::new();
+    for line in objdump_t.lines().filter(|l| l.contains("*UND*")) {
+        let Some(v) = line
+            .split_once("GLIBC_")
+            .and_then(|(_, r)| r.split(|c: char| c == ')' || c.is_whitespace()).next())
+        else {
+            continue;
+        };
+        let mut parts = v.split('.').map(|p| p.parse::<u32>());
+        let (Some(Ok(major)), Some(Ok(minor))) = (parts.next(), parts.next().or(Some(Ok(0)))) else {
+            continue;
+        };
+        let name = line.split_whitespace().last().unwrap_or("?").to_owned();
+        match best {
+            Some(b) if b > (major, minor) => {}
+            Some(b) if b == (major, minor) => symbols.push(name),
+            _ => {
+                best = Some((major, minor));
+                symbols = vec![name];
+            }
+        }
+    }
+    (best, symbols)
+}
+
+/// The `.so` needs only [`ALLOWED_NEEDED`] libraries; returns what it needs, for the report.
+pub(super) fn check_elf_needs(so: &Path) -> anyhow::Result<ElfNeeds> {
+    let out = Command::new("readelf")
+        .args(["-d", "-W"])
+        .arg(so)
+        .output()
+        .context("running readelf -d")?;
+    ensure!(out.status.success(), "readelf -d {} failed", so.display());
+    let needed = parse_needed(&String::from_utf8_lossy(&out.stdout));
+    let foreign: Vec<&String> = needed
+        .iter()
+        .filter(|n| !ALLOWED_NEEDED.contains(&n.as_str()))
+        .collect();
+    ensure!(
+        foreign.is_empty(),
+        "{} needs {foreign:?}, which is not the C runtime (allowed: {ALLOWED_NEEDED:?})",
+        so.display()
+    );
+    ensure!(
+        !needed.is_empty(),
+        "{}: readelf shows no NEEDED entry",
+        so.display()
+    );
+    let (max_glibc, max_glibc_symbols) = max_glibc_version(&objdump_t(so)?);
+    let glibc = max_glibc.map_or("none".to_owned(), |(a, b)| format!("GLIBC_{a}.{b}"));
+    println!(
+        "wine check: {} needs {} only; newest glibc symbol version {glibc} ({})",
+        so.display(),
+        needed.join(", "),
+        max_glibc_symbols.join(", ")
+    );
+    Ok(ElfNeeds {
+        needed,
+        max_glibc,
+        max_glibc_symbols,
+    })
 }
 
 /// The names of the defined symbols of `objdump -T` output.
@@ -155,6 +300,11 @@ pub(super) fn elf_exports(text: &str) -> BTreeSet<String> {
 }
 
 pub(super) fn check_pe_interface(dll: &Path, model_exchange: bool) -> anyhow::Result<()> {
+    check_pe_api(dll, Api::Fmi2 { model_exchange })
+}
+
+/// [`check_pe_interface`] for any [`Api`].
+pub(super) fn check_pe_api(dll: &Path, api: Api) -> anyhow::Result<()> {
     let out = Command::new(MINGW_OBJDUMP)
         .arg("-p")
         .arg(dll)
@@ -168,7 +318,7 @@ pub(super) fn check_pe_interface(dll: &Path, model_exchange: bool) -> anyhow::Re
         dll.display()
     );
     let pe = parse_objdump_p(&String::from_utf8_lossy(&out.stdout));
-    check_exports(dll, &pe.exports, model_exchange)?;
+    check_exports(dll, &pe.exports, api)?;
     ensure!(
         !pe.imports.is_empty(),
         "{}: objdump shows no import table",
@@ -195,7 +345,7 @@ pub(super) fn check_pe_interface(dll: &Path, model_exchange: bool) -> anyhow::Re
         "wine check: {} exports the {} {} functions only, imports {}",
         dll.display(),
         pe.exports.len(),
-        interfaces(model_exchange),
+        api.describe(),
         names.join(", ")
     );
     Ok(())
@@ -204,13 +354,7 @@ pub(super) fn check_pe_interface(dll: &Path, model_exchange: bool) -> anyhow::Re
 /// The undefined dynamic symbols of an ELF shared object must not include the platform's math
 /// (but for `allowed`).
 pub(super) fn check_no_platform_math_in_elf(so: &Path, allowed: &[&str]) -> anyhow::Result<()> {
-    let out = Command::new("objdump")
-        .arg("-T")
-        .arg(so)
-        .output()
-        .context("running objdump -T")?;
-    ensure!(out.status.success(), "objdump -T {} failed", so.display());
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = objdump_t(so)?;
     let math: Vec<&str> = text
         .lines()
         .filter(|l| l.contains("*UND*"))
@@ -250,11 +394,17 @@ mod tests {
         // A CS-only binary with one ME symbol too many is named.
         let mut extra = cs.clone();
         extra.insert("fmi2SetTime".into());
-        let err = check_exports(Path::new("x.so"), &extra, false)
-            .unwrap_err()
-            .to_string();
+        let err = check_exports(
+            Path::new("x.so"),
+            &extra,
+            Api::Fmi2 {
+                model_exchange: false,
+            },
+        )
+        .unwrap_err()
+        .to_string();
         assert!(err.contains("extra: [\"fmi2SetTime\"]"), "{err}");
-        let err = check_exports(Path::new("x.dll"), &cs, true)
+        let err = check_exports(Path::new("x.dll"), &cs, Api::Fmi2 { model_exchange: true })
             .unwrap_err()
             .to_string();
         assert!(
@@ -303,5 +453,44 @@ The Import Tables (interpreted .idata section contents)
                 ("msvcrt.dll".to_owned(), vec!["sin".to_owned()]),
             ]
         );
+    }
+
+    /// Seen to fail with the FMI 3.0 set built from the FMI 2.0 lists (44 names, not 75), and
+    /// with the version comparison turned round (GLIBC_2.2 "won" over 2.34).
+    #[test]
+    fn the_fmi3_set_and_the_elf_needs_are_read() {
+        let fmi3 = Api::Fmi3.expected();
+        assert_eq!(fmi3.len(), 75);
+        assert!(fmi3.contains("fmi3InstantiateScheduledExecution") && fmi3.contains("fmi3DoStep"));
+        assert!(fmi3.iter().all(|n| n.starts_with("fmi3")));
+        let mut one_short = fmi3.clone();
+        one_short.remove("fmi3GetAdjointDerivative");
+        let err = check_exports(Path::new("x.so"), &one_short, Api::Fmi3)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("missing: [\"fmi3GetAdjointDerivative\"]"), "{err}");
+
+        let readelf = "\
+ 0x0000000000000001 (NEEDED)             Shared library: [libgcc_s.so.1]
+ 0x0000000000000001 (NEEDED)             Shared library: [libc.so.6]
+ 0x000000000000000e (SONAME)             Library soname: [x.so]
+";
+        assert_eq!(parse_needed(readelf), ["libgcc_s.so.1", "libc.so.6"]);
+        let objdump = "\
+0000000000000000      DF *UND*\t0000000000000000 (GLIBC_2.9)  pipe2
+0000000000000000      DF *UND*\t0000000000000000 (GLIBC_2.34) __libc_start_main
+0000000000000000      DF *UND*\t0000000000000000  GLIBC_2.34  dlsym
+0000000000000000  w   D  *UND*\t0000000000000000  Base        __gmon_start__
+0000000000000000      DF *UND*\t0000000000000000 (GLIBC_2.2.5) free
+00000000000123a0 g    DF .text\t0000000000000021 (GLIBC_9.9) fmi3DoStep
+";
+        assert_eq!(
+            max_glibc_version(objdump),
+            (
+                Some((2, 34)),
+                vec!["__libc_start_main".to_owned(), "dlsym".to_owned()]
+            )
+        );
+        assert_eq!(max_glibc_version("").0, None);
     }
 }

@@ -175,6 +175,15 @@ pub(super) fn harness_rows(
 /// the largest tracking error |θ − θ_ref| over t ≥ 2 s, which must be small: a wrongly wired loop
 /// would be bit-identical too.
 pub(super) fn compare_traces(linux: &Path, windows: &Path) -> anyhow::Result<(usize, f64)> {
+    compare_traces_as(linux, windows, ("linux64", "win64"))
+}
+
+/// [`compare_traces`], naming the two runs `labels` in a difference.
+pub(super) fn compare_traces_as(
+    linux: &Path,
+    windows: &Path,
+    (la_name, lb_name): (&str, &str),
+) -> anyhow::Result<(usize, f64)> {
     let a = std::fs::read_to_string(linux).with_context(|| format!("reading {}", linux.display()))?;
     let b = std::fs::read_to_string(windows).with_context(|| format!("reading {}", windows.display()))?;
     let (la, lb): (Vec<&str>, Vec<&str>) = (a.lines().collect(), b.lines().collect());
@@ -192,7 +201,7 @@ pub(super) fn compare_traces(linux: &Path, windows: &Path) -> anyhow::Result<(us
     for (k, (x, y)) in la.iter().zip(&lb).enumerate() {
         ensure!(
             x == y,
-            "linux64 and win64 differ first at t = {:.2} s (row {k}):\n  linux64 {x}\n  win64   {y}",
+            "{la_name} and {lb_name} differ first at t = {:.2} s (row {k}):\n  {la_name} {x}\n  {lb_name} {y}",
             k as f64 * 0.01
         );
     }
@@ -307,6 +316,16 @@ pub(super) fn open_loop_pump_speed(steps: usize) -> Vec<(f64, f64)> {
 
 /// Two ME traces must be equal line for line (hex of the bits), with `rows` rows.
 pub(super) fn compare_me_traces(linux: &Path, windows: &Path, rows: usize) -> anyhow::Result<()> {
+    compare_me_traces_as(linux, windows, rows, ("linux64", "win64"))
+}
+
+/// [`compare_me_traces`], naming the two runs `labels` in a difference.
+pub(super) fn compare_me_traces_as(
+    linux: &Path,
+    windows: &Path,
+    rows: usize,
+    (la_name, lb_name): (&str, &str),
+) -> anyhow::Result<()> {
     let a = std::fs::read_to_string(linux).with_context(|| format!("reading {}", linux.display()))?;
     let b = std::fs::read_to_string(windows).with_context(|| format!("reading {}", windows.display()))?;
     let (la, lb): (Vec<&str>, Vec<&str>) = (a.lines().collect(), b.lines().collect());
@@ -325,7 +344,7 @@ pub(super) fn compare_me_traces(linux: &Path, windows: &Path, rows: usize) -> an
     for (k, (x, y)) in la.iter().zip(&lb).enumerate() {
         ensure!(
             x == y,
-            "the ME traces differ first at row {k}:\n  linux64 {x}\n  win64   {y}"
+            "the ME traces differ first at row {k}:\n  {la_name} {x}\n  {lb_name} {y}"
         );
     }
     Ok(())
