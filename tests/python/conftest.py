@@ -282,3 +282,54 @@ def fmpy_closed_loop(ssp_path, scenario_path, controller, columns, overrides=Non
         s.fmu.terminate()
         s.fmu.freeInstance()
     return np.array(rows)
+
+
+# ---------------------------------------------------------------- harness simulate vs fmpy
+
+#: Relative agreement asked of `harness simulate` and `fmpy.simulate_fmu` on a Real/Float column.
+SIMULATE_REL = 1e-12
+
+
+def harness_simulate(fmu, out, *args):
+    """Run `harness simulate`; returns (completed process, header, rows as lists of cells)."""
+    import csv
+    import subprocess
+
+    run = subprocess.run(
+        harness_cmd() + ["simulate", str(fmu), "-o", str(out), *map(str, args)],
+        cwd=REPO_ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stderr
+    with open(out, newline="") as f:
+        lines = list(csv.reader(f))
+    return run, lines[0], lines[1:]
+
+
+def assert_same_as_fmpy(ours_header, ours_rows, theirs, tmp_path):
+    """Every column fmpy recorded, in fmpy's order and header: integer and Boolean columns equal
+    (integers parsed exactly, so a UInt64 beyond 2^53 is compared as itself, not as a float),
+    floating-point ones to SIMULATE_REL relative."""
+    from fmpy.util import write_csv
+
+    fmpy_csv = tmp_path / "fmpy.csv"
+    write_csv(fmpy_csv, theirs)
+    fmpy_header = fmpy_csv.read_text().splitlines()[0]
+    names = list(theirs.dtype.names)
+    assert ours_header[: len(names)] == names
+    assert ",".join(f'"{n}"' for n in ours_header[: len(names)]) == fmpy_header
+    assert len(ours_rows) == len(theirs), f"{len(ours_rows)} rows, fmpy {len(theirs)}"
+    for k, row in enumerate(ours_rows):
+        for j, name in enumerate(names):
+            text, b = row[j], theirs[name][k]
+            if text in ("True", "False"):
+                assert (text == "True") == bool(b), f"{name} at row {k}: harness {text}, fmpy {b!r}"
+            elif np.issubdtype(theirs.dtype[name], np.integer):
+                assert int(text) == int(b), f"{name} at row {k}: harness {text}, fmpy {b!r}"
+            else:
+                a, b = float(text), float(b)
+                assert abs(a - b) <= SIMULATE_REL * max(abs(a), abs(b)), (
+                    f"{name} at t = {row[0]}: harness {a!r}, fmpy {b!r}"
+                )

@@ -4,26 +4,22 @@ The FMUs are the test-only ones of tests/foreign-fmus: written in C against the 
 with hand-written modelDescription.xml files (none of the project's export shim), packaged by
 `cargo xtask package` into target/test-fmu/ (`cargo xtask test` sets TEST_FMU_DIR). For each case
 both masters run the same FMU with the same start values, inputs, step and output interval; the
-CSVs must agree to 1e-12 relative on every column fmpy records (Real, Integer, Enumeration,
+CSVs must agree to 1e-12 relative (conftest.assert_same_as_fmpy) on every column fmpy records (Real, Integer, Enumeration,
 Boolean) and have fmpy's header. fmpy records no String variable: the harness's String column is
 checked against the model's definition instead.
 """
 
-import csv
 import os
 import pathlib
-import subprocess
 
-import numpy as np
 import pytest
 from fmpy import simulate_fmu
 from fmpy.util import read_csv, write_csv
 from fmpy.validation import validate_fmu
 
-from conftest import REPO_ROOT, harness_cmd, target_dir
+from conftest import assert_same_as_fmpy as assert_same, harness_simulate, target_dir
 
 TEST_FMUS = ["falling_ball", "all_types", "feedthrough", "stiff_decay"]
-REL = 1e-12
 
 
 def foreign_fmu(name: str) -> pathlib.Path:
@@ -31,44 +27,6 @@ def foreign_fmu(name: str) -> pathlib.Path:
     path = d / f"{name}.fmu"
     assert path.is_file(), f"{path} is missing: run `cargo xtask package`"
     return path
-
-
-def harness_simulate(fmu, out, *args):
-    """Run `harness simulate`; returns (completed process, header, rows as lists of cells)."""
-    run = subprocess.run(
-        harness_cmd() + ["simulate", str(fmu), "-o", str(out), *map(str, args)],
-        cwd=REPO_ROOT,
-        capture_output=True,
-        text=True,
-    )
-    assert run.returncode == 0, run.stderr
-    with open(out, newline="") as f:
-        lines = list(csv.reader(f))
-    return run, lines[0], lines[1:]
-
-
-def cell(text: str):
-    if text in ("True", "False"):
-        return text == "True"
-    return float(text)
-
-
-def assert_same(ours_header, ours_rows, theirs, tmp_path):
-    """Every column fmpy recorded, in fmpy's order and header, equal to 1e-12 relative."""
-    fmpy_csv = tmp_path / "fmpy.csv"
-    write_csv(fmpy_csv, theirs)
-    fmpy_header = fmpy_csv.read_text().splitlines()[0]
-    names = list(theirs.dtype.names)
-    assert ours_header[: len(names)] == names
-    assert ",".join(f'"{n}"' for n in ours_header[: len(names)]) == fmpy_header
-    assert len(ours_rows) == len(theirs), f"{len(ours_rows)} rows, fmpy {len(theirs)}"
-    for k, row in enumerate(ours_rows):
-        for j, name in enumerate(names):
-            a, b = cell(row[j]), theirs[name][k]
-            if isinstance(a, bool) or np.issubdtype(theirs.dtype[name], np.integer):
-                assert a == b, f"{name} at row {k}: harness {a!r}, fmpy {b!r}"
-            else:
-                assert abs(a - b) <= REL * max(abs(a), abs(b)), f"{name} at t = {row[0]}: harness {a!r}, fmpy {b!r}"
 
 
 @pytest.mark.parametrize("name", TEST_FMUS)
