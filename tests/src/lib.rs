@@ -10,6 +10,7 @@ use std::sync::Mutex;
 use fmi2_sys::*;
 use harness::fmu::logger::{LoggerEnv, Sink};
 
+pub mod fmi3_raw;
 pub mod fmu_dir;
 pub mod me;
 pub mod raw;

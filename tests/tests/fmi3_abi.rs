@@ -6,66 +6,15 @@
 //! that names what was wrong; the small oracle at the end predicts the status of a set of calls
 //! in each state from the standard's state table, written here independently of `fmi3/src/state.rs`.
 
-use std::ffi::{CStr, CString};
-use std::path::PathBuf;
+use std::ffi::CStr;
 use std::ptr;
 use std::sync::Mutex;
 
 use fmi3_sys::*;
-use integration_tests::raw::fmu_dir;
-
-/// One FMI 3.0 binary, unpacked from its archive and loaded.
-struct Lib {
-    lib: libloading::Library,
-    token: CString,
-    _dir: PathBuf,
-}
+use integration_tests::fmi3_raw::Fmi3Lib as Lib;
 
 fn open(identifier: &str) -> Lib {
-    let fmu = fmu_dir().join("fmi3").join(format!("{identifier}.fmu"));
-    assert!(
-        fmu.is_file(),
-        "{} is missing: run `cargo xtask package`",
-        fmu.display()
-    );
-    let limit = 1 << 28;
-    let xml = harness::fmu::archive::read_entry(&fmu, "modelDescription.xml", limit)
-        .unwrap()
-        .expect("modelDescription.xml");
-    let xml = String::from_utf8(xml).unwrap();
-    let token = xml
-        .split("instantiationToken=\"")
-        .nth(1)
-        .and_then(|s| s.split('"').next())
-        .expect("an instantiationToken")
-        .to_string();
-    let so =
-        harness::fmu::archive::read_entry(&fmu, &format!("binaries/x86_64-linux/{identifier}.so"), limit)
-            .unwrap()
-            .expect("binaries/x86_64-linux/<id>.so");
-    let dir = std::env::temp_dir().join(format!(
-        "fmi3-abi-{identifier}-{}-{:?}",
-        std::process::id(),
-        std::thread::current().id()
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!("{identifier}.so"));
-    std::fs::write(&path, so).unwrap();
-    // SAFETY: our own FMU binary; loading runs no initialisers with preconditions.
-    let lib = unsafe { libloading::Library::new(&path) }.unwrap();
-    Lib {
-        lib,
-        token: CString::new(token).unwrap(),
-        _dir: dir,
-    }
-}
-
-impl Lib {
-    fn sym<T: Copy>(&self, name: &str) -> T {
-        // SAFETY: `T` is the fmi3-sys function type of `name` (checked against the standard's
-        // header by fmi3-sys's own test).
-        *unsafe { self.lib.get::<T>(name.as_bytes()) }.unwrap_or_else(|e| panic!("{name}: {e}"))
-    }
+    Lib::open(identifier, "abi")
 }
 
 /// What the FMU logged, collected through the instance environment.

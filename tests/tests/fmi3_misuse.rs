@@ -17,13 +17,10 @@
 //! error and the FMU must refuse before reading).
 #![allow(clippy::undocumented_unsafe_blocks)]
 
-use std::ffi::{CStr, CString};
-use std::path::PathBuf;
 use std::ptr;
-use std::sync::Mutex;
 
 use fmi3_sys::*;
-use integration_tests::raw::fmu_dir;
+use integration_tests::fmi3_raw::{Fmi3Lib as Lib, Messages, logger};
 
 // Value references (fmu-plant/src/variables.rs, fmu-controller/src/variables.rs).
 const PLANT_PUMP_SPEED_CMD: u32 = 1;
@@ -34,74 +31,8 @@ const PLANT_SEED: u32 = 121;
 const CTRL_THETA_MEAS: u32 = 1;
 const CTRL_CONTROLLER: u32 = 100;
 
-struct Lib {
-    lib: libloading::Library,
-    token: CString,
-    _dir: PathBuf,
-}
-
 fn open(identifier: &str, tag: &str) -> Lib {
-    let fmu = fmu_dir().join("fmi3").join(format!("{identifier}.fmu"));
-    assert!(
-        fmu.is_file(),
-        "{} is missing: run `cargo xtask package`",
-        fmu.display()
-    );
-    let limit = 1 << 28;
-    let xml = harness::fmu::archive::read_entry(&fmu, "modelDescription.xml", limit)
-        .unwrap()
-        .expect("modelDescription.xml");
-    let xml = String::from_utf8(xml).unwrap();
-    let token = xml
-        .split("instantiationToken=\"")
-        .nth(1)
-        .and_then(|s| s.split('"').next())
-        .expect("an instantiationToken")
-        .to_string();
-    let so =
-        harness::fmu::archive::read_entry(&fmu, &format!("binaries/x86_64-linux/{identifier}.so"), limit)
-            .unwrap()
-            .expect("binaries/x86_64-linux/<id>.so");
-    let dir = std::env::temp_dir().join(format!("fmi3-misuse-{identifier}-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!("{identifier}.so"));
-    std::fs::write(&path, so).unwrap();
-    let lib = unsafe { libloading::Library::new(&path) }.unwrap();
-    Lib {
-        lib,
-        token: CString::new(token).unwrap(),
-        _dir: dir,
-    }
-}
-
-impl Drop for Lib {
-    fn drop(&mut self) {
-        // The unpacked copy (unlinking a loaded shared object is harmless on Linux).
-        let _ = std::fs::remove_dir_all(&self._dir);
-    }
-}
-
-impl Lib {
-    fn sym<T: Copy>(&self, name: &str) -> T {
-        *unsafe { self.lib.get::<T>(name.as_bytes()) }.unwrap_or_else(|e| panic!("{name}: {e}"))
-    }
-}
-
-#[derive(Default)]
-struct Messages(Mutex<Vec<String>>);
-
-unsafe extern "C" fn logger(
-    env: fmi3InstanceEnvironment,
-    _s: fmi3Status,
-    _c: fmi3String,
-    message: fmi3String,
-) {
-    let (messages, text) = unsafe { (&*(env as *const Messages), CStr::from_ptr(message)) };
-    messages
-        .0
-        .lock()
-        .unwrap()
-        .push(text.to_string_lossy().into_owned());
+    Lib::open(identifier, &format!("misuse-{tag}"))
 }
 
 struct Inst<'a> {
