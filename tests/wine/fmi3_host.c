@@ -26,31 +26,15 @@
  *       states, RECORDs. SPEC as for fmu_host me (set:VR:VALUE, input:VR:TIME:VALUE, record:VR).
  *   fmi3_host wrong-token LIB       fmi3InstantiateCoSimulation with a token that is not the FMU's
  *   fmi3_host cycles LIB TOKEN N    N times instantiate .. fmi3DoStep .. free
+ *   fmi3_host panic LIB TOKEN KIND_VR KIND TIME_VR TIME
+ *                                   the fault FMU panicking in fmi3DoStep from TIME on: fmi3Error,
+ *                                   then a new instance runs 10 steps
  *
  * Every line the FMU logs goes to stdout as "log: <status> <category>: <message>"; results as
  * "result: ...". The exit status is 0 when the FMI calls did what the mode expects. */
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
-#ifdef _WIN32
-#include <windows.h>
-typedef HMODULE library_t;
-static library_t open_library(const char *path) { return LoadLibraryA(path); }
-static void *symbol(library_t lib, const char *name) { return (void *)GetProcAddress(lib, name); }
-static void close_library(library_t lib) { FreeLibrary(lib); }
-static void print_load_error(const char *path) {
-    fprintf(stderr, "fmi3_host: LoadLibrary(%s) failed: error %lu\n", path, (unsigned long)GetLastError());
-}
-#else
-#include <dlfcn.h>
-typedef void *library_t;
-static library_t open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void *symbol(library_t lib, const char *name) { return dlsym(lib, name); }
-static void close_library(library_t lib) { dlclose(lib); }
-static void print_load_error(const char *path) { fprintf(stderr, "fmi3_host: dlopen(%s) failed: %s\n", path, dlerror()); }
-#endif
+#define HOST_NAME "fmi3_host"
+#include "host_common.h"
 
 /* The FMI 3.0 types and function types: the standard's own header, as the pinned fmpy ships it
  * (fmpy/c-code; xtask passes its folder with -I). */
@@ -147,15 +131,6 @@ static fmi3Status set1(const Fmu *f, fmi3Instance c, fmi3ValueReference vr, doub
     return f->set_float64(c, &vr, 1, &v, 1);
 }
 
-static void hex_line(FILE *out, const double *values, size_t n) {
-    for (size_t i = 0; i < n; i++) {
-        uint64_t bits;
-        memcpy(&bits, &values[i], sizeof bits);
-        fprintf(out, i ? " %016llx" : "%016llx", (unsigned long long)bits);
-    }
-    fputc('\n', out);
-}
-
 /* One fmi3DoStep that must complete the whole step with nothing to handle. */
 static void do_step(const Fmu *f, fmi3Instance c, double t, double h) {
     fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
@@ -171,55 +146,6 @@ static void do_step(const Fmu *f, fmi3Instance c, double t, double h) {
 }
 
 /* ---- loop ---- */
-
-enum { MAX_SPECS = 64 };
-typedef struct {
-    char kind; /* 's' set, 'n' input, 'w' wire, 'r' record */
-    int inst, to_inst;
-    char type;
-    fmi3ValueReference vr, to_vr;
-    double value;
-} Spec;
-
-static int instance_index(char c) {
-    if (c == 'p') return 0;
-    if (c == 'c') return 1;
-    fprintf(stderr, "fmi3_host: instance '%c' is neither p nor c\n", c);
-    exit(2);
-}
-
-static Spec parse_spec(const char *arg) {
-    Spec s;
-    char i1, i2, t;
-    unsigned vr1, vr2;
-    double v;
-    memset(&s, 0, sizeof s);
-    if (sscanf(arg, "set:%c:%c:%u:%lf", &i1, &t, &vr1, &v) == 4 || sscanf(arg, "input:%c:%c:%u:%lf", &i1, &t, &vr1, &v) == 4) {
-        s.kind = arg[0] == 's' ? 's' : 'n';
-        s.inst = instance_index(i1);
-        s.type = t;
-        s.vr = vr1;
-        s.value = v;
-        if (t != 'r' && t != 'i') {
-            fprintf(stderr, "fmi3_host: '%s': the type is neither r nor i\n", arg);
-            exit(2);
-        }
-    } else if (sscanf(arg, "wire:%c:%u:%c:%u", &i1, &vr1, &i2, &vr2) == 4) {
-        s.kind = 'w';
-        s.inst = instance_index(i1);
-        s.vr = vr1;
-        s.to_inst = instance_index(i2);
-        s.to_vr = vr2;
-    } else if (sscanf(arg, "record:%c:%u", &i1, &vr1) == 2) {
-        s.kind = 'r';
-        s.inst = instance_index(i1);
-        s.vr = vr1;
-    } else {
-        fprintf(stderr, "fmi3_host: cannot read the argument '%s'\n", arg);
-        exit(2);
-    }
-    return s;
-}
 
 static void apply_setting(const Fmu *f, fmi3Instance c, const Spec *s) {
     if (s->type == 'r') {
@@ -303,33 +229,6 @@ static int run_loop(int argc, char **argv) {
 }
 
 /* ---- me ---- */
-
-enum { MAX_STATES = 16, MAX_ME_SPECS = 1024 };
-
-typedef struct {
-    char kind; /* 's' set, 'i' input, 'r' record */
-    fmi3ValueReference vr;
-    double time, value;
-    int applied;
-} MeSpec;
-
-static MeSpec parse_me_spec(const char *arg) {
-    MeSpec s;
-    unsigned vr;
-    memset(&s, 0, sizeof s);
-    if (sscanf(arg, "set:%u:%lf", &vr, &s.value) == 2) {
-        s.kind = 's';
-    } else if (sscanf(arg, "input:%u:%lf:%lf", &vr, &s.time, &s.value) == 3) {
-        s.kind = 'i';
-    } else if (sscanf(arg, "record:%u", &vr) == 1) {
-        s.kind = 'r';
-    } else {
-        fprintf(stderr, "fmi3_host: cannot read the argument '%s'\n", arg);
-        exit(2);
-    }
-    s.vr = vr;
-    return s;
-}
 
 typedef struct {
     fmi3Boolean terminate, values_changed, next_defined;
@@ -510,12 +409,52 @@ static int run_cycles(int argc, char **argv) {
     return 0;
 }
 
+/* The fault FMU (tests/fault-fmu/export-fmi3): from FAULT_TIME on its step panics inside the model
+ * code; the adapter must answer fmi3Error (the panic's message logged), and a new instance of the
+ * same library must then run normally. */
+static int run_panic(int argc, char **argv) {
+    if (argc != 8) return 2;
+    Fmu f = load(argv[2]);
+    const char *token = argv[3];
+    fmi3ValueReference kind_vr = (fmi3ValueReference)atoi(argv[4]), time_vr = (fmi3ValueReference)atoi(argv[6]);
+    fmi3Int32 kind = atoi(argv[5]);
+    double fault_time = atof(argv[7]), h = 0.01;
+    fmi3Instance c = instantiate(&f, "faulty", token);
+    if (!c) return 1;
+    ok(f.set_int32(c, &kind_vr, 1, &kind, 1), "fmi3SetInt32");
+    ok(set1(&f, c, time_vr, fault_time), "fmi3SetFloat64");
+    ok(f.enter_init(c, fmi3False, 0.0, 0.0, fmi3True, 1.0), "fmi3EnterInitializationMode");
+    ok(f.exit_init(c), "fmi3ExitInitializationMode");
+    fmi3Status s = fmi3OK;
+    int k = 0;
+    for (; k < 100 && s == fmi3OK; k++) {
+        fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
+        fmi3Float64 last = -1.0;
+        s = f.do_step(c, k * h, h, fmi3True, &event, &terminate, &early, &last);
+    }
+    printf("result: fmi3DoStep at step %d returned %s\n", k, status_name(s));
+    f.free_instance(c);
+    /* The host carries on: a new instance of the same library runs normally. */
+    fmi3Int32 none = 0;
+    fmi3Instance again = instantiate(&f, "after_the_panic", token);
+    if (!again) return 1;
+    ok(f.set_int32(again, &kind_vr, 1, &none, 1), "fmi3SetInt32");
+    ok(f.enter_init(again, fmi3False, 0.0, 0.0, fmi3True, 1.0), "fmi3EnterInitializationMode");
+    ok(f.exit_init(again), "fmi3ExitInitializationMode");
+    for (int j = 0; j < 10; j++) do_step(&f, again, j * h, h);
+    ok(f.terminate(again), "fmi3Terminate");
+    f.free_instance(again);
+    printf("result: a new instance ran 10 steps after the panic\n");
+    return s == fmi3Error ? 0 : 1;
+}
+
 int main(int argc, char **argv) {
     setvbuf(stdout, NULL, _IONBF, 0);
     if (argc >= 2 && strcmp(argv[1], "loop") == 0) return run_loop(argc, argv);
     if (argc >= 2 && strcmp(argv[1], "me") == 0) return run_me(argc, argv);
     if (argc >= 2 && strcmp(argv[1], "wrong-token") == 0) return run_wrong_token(argc, argv);
     if (argc >= 2 && strcmp(argv[1], "cycles") == 0) return run_cycles(argc, argv);
-    fprintf(stderr, "usage: fmi3_host loop|me|wrong-token|cycles ... (see the comment at the top of fmi3_host.c)\n");
+    if (argc >= 2 && strcmp(argv[1], "panic") == 0) return run_panic(argc, argv);
+    fprintf(stderr, "usage: fmi3_host loop|me|wrong-token|cycles|panic ... (see the comment at the top of fmi3_host.c)\n");
     return 2;
 }

@@ -33,28 +33,9 @@
  * Every line the FMU logs goes to stdout as "log: <status> <category>: <message>"; results as
  * "result: ...". The exit status is 0 when the FMI calls did what the mode expects. */
 #include <stdarg.h>
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
-#ifdef _WIN32
-#include <windows.h>
-typedef HMODULE library_t;
-static library_t open_library(const char *path) { return LoadLibraryA(path); }
-static void *symbol(library_t lib, const char *name) { return (void *)GetProcAddress(lib, name); }
-static void close_library(library_t lib) { FreeLibrary(lib); }
-static void print_load_error(const char *path) {
-    fprintf(stderr, "fmu_host: LoadLibrary(%s) failed: error %lu\n", path, (unsigned long)GetLastError());
-}
-#else
-#include <dlfcn.h>
-typedef void *library_t;
-static library_t open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void *symbol(library_t lib, const char *name) { return dlsym(lib, name); }
-static void close_library(library_t lib) { dlclose(lib); }
-static void print_load_error(const char *path) { fprintf(stderr, "fmu_host: dlopen(%s) failed: %s\n", path, dlerror()); }
-#endif
+#define HOST_NAME "fmu_host"
+#include "host_common.h"
 
 /* The FMI 2.0 types and function types: the standard's own header, as the pinned fmpy ships it
  * (fmpy/c-code; xtask passes its folder with -I). */
@@ -150,61 +131,7 @@ static fmi2Component instantiate(const Fmu *f, const char *name, const char *gui
     return f->instantiate(name, fmi2CoSimulation, guid, "file:///fmu_host/resources", &callbacks, 0, 0);
 }
 
-static void hex_line(FILE *out, const double *values, size_t n) {
-    for (size_t i = 0; i < n; i++) {
-        uint64_t bits;
-        memcpy(&bits, &values[i], sizeof bits);
-        fprintf(out, i ? " %016llx" : "%016llx", (unsigned long long)bits);
-    }
-    fputc('\n', out);
-}
-
 /* ---- loop ---- */
-
-enum { MAX_SPECS = 64 };
-typedef struct {
-    char kind; /* 's' set, 'n' input, 'w' wire, 'r' record */
-    int inst, to_inst;
-    char type;
-    fmi2ValueReference vr, to_vr;
-    double value;
-} Spec;
-
-static int instance_index(char c) {
-    if (c == 'p') return 0;
-    if (c == 'c') return 1;
-    fprintf(stderr, "fmu_host: instance '%c' is neither p nor c\n", c);
-    exit(2);
-}
-
-static Spec parse_spec(const char *arg) {
-    Spec s;
-    char i1, i2, t;
-    unsigned vr1, vr2;
-    double v;
-    memset(&s, 0, sizeof s);
-    if (sscanf(arg, "set:%c:%c:%u:%lf", &i1, &t, &vr1, &v) == 4 || sscanf(arg, "input:%c:%c:%u:%lf", &i1, &t, &vr1, &v) == 4) {
-        s.kind = arg[0] == 's' ? 's' : 'n';
-        s.inst = instance_index(i1);
-        s.type = t;
-        s.vr = vr1;
-        s.value = v;
-    } else if (sscanf(arg, "wire:%c:%u:%c:%u", &i1, &vr1, &i2, &vr2) == 4) {
-        s.kind = 'w';
-        s.inst = instance_index(i1);
-        s.vr = vr1;
-        s.to_inst = instance_index(i2);
-        s.to_vr = vr2;
-    } else if (sscanf(arg, "record:%c:%u", &i1, &vr1) == 2) {
-        s.kind = 'r';
-        s.inst = instance_index(i1);
-        s.vr = vr1;
-    } else {
-        fprintf(stderr, "fmu_host: cannot read the argument '%s'\n", arg);
-        exit(2);
-    }
-    return s;
-}
 
 static void apply_setting(const Fmu *f, fmi2Component c, const Spec *s) {
     if (s->type == 'r') {
@@ -288,33 +215,6 @@ static int run_loop(int argc, char **argv) {
 }
 
 /* ---- me ---- */
-
-enum { MAX_STATES = 16, MAX_ME_SPECS = 1024 };
-
-typedef struct {
-    char kind; /* 's' set, 'i' input, 'r' record */
-    fmi2ValueReference vr;
-    double time, value;
-    int applied;
-} MeSpec;
-
-static MeSpec parse_me_spec(const char *arg) {
-    MeSpec s;
-    unsigned vr;
-    memset(&s, 0, sizeof s);
-    if (sscanf(arg, "set:%u:%lf", &vr, &s.value) == 2) {
-        s.kind = 's';
-    } else if (sscanf(arg, "input:%u:%lf:%lf", &vr, &s.time, &s.value) == 3) {
-        s.kind = 'i';
-    } else if (sscanf(arg, "record:%u", &vr) == 1) {
-        s.kind = 'r';
-    } else {
-        fprintf(stderr, "fmu_host: cannot read the argument '%s'\n", arg);
-        exit(2);
-    }
-    s.vr = vr;
-    return s;
-}
 
 /* Event mode: inputs due at `t`, then fmi2NewDiscreteStates until none is needed. Returns the last
  * event info; *events counts the event iterations. */

@@ -184,6 +184,7 @@ impl Model for FaultFmu {
     }
 }
 
+#[cfg(feature = "fmi2-export")]
 fmi2::export_fmu!(crate::FaultFmu);
 
 /// The rendered `modelDescription.xml` of [`FaultFmu`] (with its GUID).

@@ -15,6 +15,9 @@
 //!   Windows and aarch64 traces the x86_64-linux ones.
 //! - Under Wine and qemu: a wrong instantiation token gives NULL and a logged message; 200
 //!   instantiate/free cycles.
+//! - On all three: a panic inside a model (the fault FMU, `tests/fault-fmu/export-fmi3`, which
+//!   exports exactly the fmi3* set) gives `fmi3Error` with the panic's message logged, and a new
+//!   instance of the same library then runs.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -275,12 +278,73 @@ pub fn run() -> anyhow::Result<()> {
         checks += 2;
     }
 
+    // ---- a panic inside the model: fmi3Error with the message, and the host goes on (the fault
+    // FMU through the FMI 3.0 adapter, built alone so that it exports the fmi3* set only)
+    let faults = build_fault_fmu3(&work)?;
+    let fault_token = model_description::guid(&fault_fmu::INFO);
+    for (t, lib) in targets.iter().zip(&faults) {
+        let args = [
+            "panic".to_owned(),
+            lib_arg(t.platform, lib),
+            fault_token.clone(),
+            fault_fmu::vr::FAULT_KIND.to_string(),
+            fault_fmu::kind::PANIC.to_string(),
+            fault_fmu::vr::FAULT_TIME.to_string(),
+            "0.05".to_owned(),
+        ];
+        let what = format!("a panic inside the model on {}", t.platform.fmi3_tuple());
+        let text = expect_success(&run_on(t.platform, &args)?, &what)?;
+        ensure!(
+            text.contains("returned fmi3Error")
+                && text.contains("injected panic")
+                && text.contains("a new instance ran 10 steps after the panic"),
+            "{what}: expected fmi3Error, the panic's message logged and a new instance running, got:\n{text}"
+        );
+        println!(
+            "fmi3 check: on {} ({}) a panic inside the model gives fmi3Error with its message; a new instance runs on",
+            t.platform.fmi3_tuple(),
+            runner(t.platform)
+        );
+        checks += 1;
+    }
+
     println!("fmi3 check: newest glibc symbol version each .so needs:");
     for line in &glibc_report {
         println!("  {line}");
     }
     println!("fmi3 check: {checks} passed, 0 failed");
     Ok(())
+}
+
+/// The FMI 3.0 fault FMU (`tests/fault-fmu/export-fmi3`) for each of [`PLATFORMS`], copied into
+/// `work/<tuple>/`: natively with the cargo that runs xtask, the others with their cross target.
+fn build_fault_fmu3(work: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    const PACKAGE: &str = "fault-fmu3";
+    const ID: &str = "fault_fmu3";
+    let mut libs = Vec::new();
+    for p in PLATFORMS {
+        let built = match crate::cross::of(p) {
+            Some(cross) => {
+                cross.build(&[PACKAGE])?;
+                cross.output(ID)
+            }
+            None => {
+                crate::run::cargo(&["build", "--release", "-p", PACKAGE])?;
+                target_dir().join("release").join(format!("lib{ID}.so"))
+            }
+        };
+        let dir = work.join(p.fmi3_tuple());
+        std::fs::create_dir_all(&dir)?;
+        let lib = dir.join(built.file_name().context("a library file name")?);
+        std::fs::copy(&built, &lib).with_context(|| format!("copying {}", built.display()))?;
+        if p == Platform::X86_64Windows {
+            check_pe_api(&lib, Api::Fmi3)?;
+        } else {
+            check_elf_api(&lib, Api::Fmi3)?;
+        }
+        libs.push(lib);
+    }
+    Ok(libs)
 }
 
 fn lib_arg(p: Platform, lib: &Path) -> String {
