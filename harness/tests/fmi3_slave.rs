@@ -5,7 +5,7 @@
 //! - calls out of order are refused without reaching the FMU; an fmi3Error is judged as such
 //!   and what follows is refused;
 //! - FMU states round-trip (get, set, serialise);
-//! - what the master does not do (clocks, arrays, Scheduled Execution only, needsExecutionTool)
+//! - what the master does not do (clocks, arrays, Scheduled Execution only)
 //!   is refused by name, on copies of the FMI 3.0 controller with an edited modelDescription.xml.
 
 mod common;
@@ -231,7 +231,7 @@ fn edited_controller(dir: &Path, name: &str, edit: impl Fn(String) -> String) ->
 fn clocks_arrays_scheduled_execution_and_execution_tools_are_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
     type Edit = Box<dyn Fn(String) -> String>;
-    let cases: [(&str, Edit, &str); 5] = [
+    let cases: [(&str, Edit, &str); 4] = [
         (
             "clock.fmu",
             Box::new(|md: String| {
@@ -267,13 +267,6 @@ fn clocks_arrays_scheduled_execution_and_execution_tools_are_refused_by_name() {
             Box::new(|md: String| md.replace("<CoSimulation ", "<ScheduledExecution ")),
             "only Scheduled Execution",
         ),
-        (
-            "tool.fmu",
-            Box::new(|md: String| {
-                md.replacen("needsExecutionTool=\"false\"", "needsExecutionTool=\"true\"", 1)
-            }),
-            "needsExecutionTool=\"true\"",
-        ),
     ];
     for (file, edit, feature) in cases {
         let fmu = edited_controller(dir.path(), file, edit);
@@ -283,6 +276,14 @@ fn clocks_arrays_scheduled_execution_and_execution_tools_are_refused_by_name() {
         };
         assert!(e.contains(file) && e.contains(feature), "{file}: {e}");
         assert!(e.contains("refusing to load it"), "{e}");
+    }
+    // needsExecutionTool alone is not refused (pythonfmu sets it for the Python runtime its binary
+    // finds itself; fmpy runs such FMUs): the edited controller opens.
+    let tool = edited_controller(dir.path(), "tool.fmu", |md: String| {
+        md.replacen("needsExecutionTool=\"false\"", "needsExecutionTool=\"true\"", 1)
+    });
+    if let Err(e) = Fmu::open(&tool) {
+        panic!("an FMI 3.0 FMU with needsExecutionTool=\"true\" was refused: {e:#}");
     }
     let clock = dir.path().join("clock.fmu");
     let run = common::harness(&["simulate", clock.to_str().unwrap(), "-o", "x.csv"], dir.path());

@@ -316,15 +316,13 @@ impl ModelDescription {
 
     /// What this master does not do that the FMU needs, each named (empty: it can run it). The
     /// master refuses to load an FMU with any (see [`crate::fmu::Fmu::open`]).
+    ///
+    /// `needsExecutionTool="true"` is not among them: exporters set it for a runtime the binary
+    /// finds itself (pythonfmu: a Python interpreter, `tests/python/test_third_party_exporters.py`),
+    /// and fmpy runs such FMUs; `harness info` shows the flag, and a binary that cannot find its
+    /// tool fails at load or instantiation with its own message.
     pub fn unsupported(&self) -> Vec<String> {
         let mut out = Vec::new();
-        if self.needs_execution_tool {
-            out.push(
-                "needsExecutionTool=\"true\" (the FMU needs an external tool that the master does not \
-                 start or find)"
-                    .to_string(),
-            );
-        }
         let Some(f3) = &self.fmi3 else { return out };
         if !f3.co_simulation {
             let has = match (f3.model_exchange, f3.scheduled_execution) {
@@ -1118,7 +1116,10 @@ mod tests {
             "modelIdentifier=\"all\"",
             "modelIdentifier=\"all\" needsExecutionTool=\"true\"",
         );
-        assert!(tool.contains("needsExecutionTool"), "{tool}");
+        assert!(
+            tool.is_empty(),
+            "needsExecutionTool alone is run, not refused: {tool}"
+        );
         let e = ModelDescription::parse(
             Path::new("md3.xml"),
             &SAMPLE3.replace("dependencies=\"6\"", "dependencies=\"66\""),
