@@ -181,3 +181,8 @@ mod tests {
         assert!(err.contains("requirements.txt"), "{err}");
     }
 }
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

@@ -311,3 +311,8 @@ pub fn status_name(status: fmi2Status) -> &'static str {
         _ => "unknown fmi2Status",
     }
 }
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

@@ -32,3 +32,8 @@ pub use fmu::ControllerFmu;
 pub use laws::hosmc::S2Estimator;
 pub use params::{ControllerKind, ControllerParams, GainSet, Timing};
 pub use reference::{ReferenceKind, ReferenceParams};
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

@@ -37,3 +37,8 @@ pub mod variables;
 pub use fmu::PlantFmu;
 pub use params::PlantParams;
 pub use plant::{Plant, PlantOutputs};
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

@@ -18,3 +18,8 @@ pub mod ssp;
 pub mod system;
 pub mod xml;
 pub mod zip_writer;
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

@@ -49,3 +49,8 @@ pub use render::{RenderError, render};
 pub use render_fmi3::{fmi3_time_value_reference, render_fmi3};
 pub use validate::validate;
 pub use variable::*;
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

@@ -207,3 +207,8 @@ mod tests {
         assert!(m.validate().unwrap_err().contains("V02_nom"));
     }
 }
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

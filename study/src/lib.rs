@@ -232,3 +232,8 @@ fn in_paper_order(mut plotted: Vec<(String, Result<Vec<PlotFile>>)>) -> Result<V
 
 #[cfg(test)]
 mod tests;
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

@@ -105,3 +105,8 @@ unsafe extern "C" fn log_sink(
         lines.push(line);
     }
 }
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

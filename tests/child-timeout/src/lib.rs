@@ -156,3 +156,8 @@ mod tests {
         assert!(e.to_string().contains("/nonexistent/program"), "{e}");
     }
 }
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

@@ -242,3 +242,8 @@ mod tests {
         assert!(std::path::Path::new(PERCENT_N_FMU_SO).is_file());
     }
 }
+
+// The README's Rust examples, compiled and run as doc tests (`cargo test --doc`), so none rots.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;
