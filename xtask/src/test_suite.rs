@@ -96,7 +96,9 @@ fn rust_tests() -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The release `harness` and `harness-sweep` binaries the Python tests run (`HARNESS_BIN`), built
+/// The release `harness` binary and its external subcommands (`harness-paper`, `harness-sweep`,
+/// `harness-write-ssp`, which the documentation's examples call) that the Python tests run
+/// (`HARNESS_BIN`), built
 /// here so that no test calls `cargo run` (which can wait on cargo's build lock with its message
 /// swallowed by the test's captured output).
 fn release_harness() -> anyhow::Result<PathBuf> {
@@ -109,8 +111,7 @@ fn release_harness() -> anyhow::Result<PathBuf> {
         "harness",
         "--package",
         "ehra-study",
-        "--bin",
-        "harness-sweep",
+        "--bins",
     ])?;
     let bin = target_dir()
         .join("release")
