@@ -32,7 +32,7 @@ macro_rules! export_fmu {
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetDirectionalDerivative(c: fmi3Instance, _u: *const fmi3ValueReference, n_u: usize, _k: *const fmi3ValueReference, n_k: usize, _s: *const fmi3Float64, n_s: usize, _out: *mut fmi3Float64, n_out: usize) -> fmi3Status {
                 // SAFETY: the importer's FMI 3.0 contract is forwarded unchanged.
-                unsafe { ffi::unsupported::<M>(c, "fmi3GetDirectionalDerivative", None, $crate::state::allowed::PARTIAL_DERIVATIVE, "providesDirectionalDerivative=false") }
+                unsafe { ffi::unsupported::<M>(c, "fmi3GetDirectionalDerivative", None, $crate::state::allowed::PARTIAL_DERIVATIVE, "providesDirectionalDerivatives=false") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetAdjointDerivative(c: fmi3Instance, _u: *const fmi3ValueReference, n_u: usize, _k: *const fmi3ValueReference, n_k: usize, _s: *const fmi3Float64, n_s: usize, _out: *mut fmi3Float64, n_out: usize) -> fmi3Status {

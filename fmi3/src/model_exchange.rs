@@ -348,7 +348,7 @@ impl<M: Jacobian> Instance<M> {
         if !M::info().capabilities.provides_directional_derivative {
             return self.fail(
                 fmi3Error,
-                &format!("{function}: not supported by this FMU (providesDirectionalDerivative=false)"),
+                &format!("{function}: not supported by this FMU (providesDirectionalDerivatives=false)"),
             );
         }
         let (seed_of, sens_of, seed_arg, sens_arg) = match mode {

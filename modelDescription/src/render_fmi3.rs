@@ -99,7 +99,7 @@ fn common_interface_attributes(info: &ModelInfo) -> Attrs {
         ("canGetAndSetFMUState", flag(a.can_get_and_set_fmu_state)),
         ("canSerializeFMUState", flag(a.can_serialize_fmu_state)),
         (
-            "providesDirectionalDerivative",
+            "providesDirectionalDerivatives",
             flag(c.provides_directional_derivative),
         ),
         // The adapter serves fmi3GetAdjointDerivative through the same `Jacobian`.

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="EHRA controller" instantiationToken="{cddab1a9-6152-fd7a-5419-b41ccbb0ca65}" description="PID, SMC, SMC + EHGO and HOSMC + EHGO position controllers for the electro-hydraulic rotary actuator, sampled at Ts, with the extended high-gain observer&apos;s estimates as outputs" author="EHRA FMU toolkit developers" version="0.1.0" generationTool="ehra-controller-model (Rust)" variableNamingConvention="flat">
-  <CoSimulation modelIdentifier="ehra_controller" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivative="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>
+  <CoSimulation modelIdentifier="ehra_controller" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>
   <UnitDefinitions>
     <Unit name="1">
       <BaseUnit/>

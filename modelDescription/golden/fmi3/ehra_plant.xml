@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="EHRA plant" instantiationToken="{67fdc2ac-f6a7-12ce-3efc-c7769197a8d2}" description="Electro-hydraulic rotary actuator (pump-controlled vane actuator with check and relief valves, leakage, friction, gravity payload, end stops, encoder and pressure sensors) with its own adaptive solver" author="EHRA FMU toolkit developers" version="0.1.0" generationTool="ehra-plant-model 0.1.0" variableNamingConvention="flat">
-  <ModelExchange modelIdentifier="ehra_plant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivative="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="ehra_plant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivative="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>
+  <ModelExchange modelIdentifier="ehra_plant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="ehra_plant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>
   <UnitDefinitions>
     <Unit name="1">
       <BaseUnit/>
