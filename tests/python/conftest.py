@@ -333,3 +333,25 @@ def assert_same_as_fmpy(ours_header, ours_rows, theirs, tmp_path):
                 assert abs(a - b) <= SIMULATE_REL * max(abs(a), abs(b)), (
                     f"{name} at t = {row[0]}: harness {a!r}, fmpy {b!r}"
                 )
+
+
+# ---------------------------------------------------------------- exact CSV reading
+
+def read_csv_exact(path):
+    """(header, float64 array) of a harness CSV, every cell parsed by Python's `float()`, which
+    rounds correctly: the harness writes the shortest text that reads back to the same float64
+    (ryu), so the array holds the very bits the harness recorded."""
+    import csv
+
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], np.array([[float(c) for c in row] for row in rows[1:]], dtype=np.float64)
+
+
+def first_different_bits(ours, theirs):
+    """Index of the first element whose float64 bit patterns differ (-0.0 is not 0.0, one unit
+    in the last place is a difference), else None."""
+    ours, theirs = np.asarray(ours, dtype=np.float64), np.asarray(theirs, dtype=np.float64)
+    assert ours.shape == theirs.shape, (ours.shape, theirs.shape)
+    bad = ours.view(np.uint64) != theirs.view(np.uint64)
+    return tuple(int(i) for i in np.argwhere(bad)[0]) if bad.any() else None

@@ -25,12 +25,17 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.ssp.simulation import simulate_ssp
 
-from conftest import REPO_ROOT, harness_cmd, scenario_copy
+from conftest import REPO_ROOT, first_different_bits, harness_cmd, read_csv_exact, scenario_copy
 from test_harness_ssp import bindings_as_parameter_set
 
 STOP, STEP = 20.0, 0.01
 N = round(STOP / STEP)
-TOLERANCE = 1e-9  # rad
+#: fmpy's masters (FMU2Slave in either order, simulate_ssp) call the same FMU functions with the
+#: same arguments (t_k = k·h) as the harness: the same float64 bits, compared exactly.
+TOLERANCE = 0.0  # rad
+#: libcosim passes t_k from an integer nanosecond clock, so its t_k differ from k·h in the last
+#: bits; measured: 1.24e-14 rad over the 20 s. Bounded at 1e-13 rad.
+LIBCOSIM_TOLERANCE = 1e-13  # rad
 
 
 def scenario(tmp_path, ssp, body=""):
@@ -46,10 +51,9 @@ def harness_run(scenario_path, out, *sets):
     cmd = harness_cmd() + ["run", str(scenario_path), "-o", str(out)]
     for s in sets:
         cmd += ["--set", s]
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO_ROOT)
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO_ROOT, timeout=120)
     assert r.returncode == 0, f"{' '.join(cmd)} failed:\n{r.stderr}"
-    data = np.loadtxt(out, delimiter=",", skiprows=1)
-    header = [c.strip('"') for c in out.read_text().splitlines()[0].split(",")]
+    header, data = read_csv_exact(out)
     return {name: data[:, j] for j, name in enumerate(header)}
 
 
@@ -68,12 +72,16 @@ def ssp_bindings(ssp_path):
     return out
 
 
-def fmu2slave_loop(ssp_path, order):
+def fmu2slave_loop(ssp_path, order, controller=None, record=None):
     """θ(t_k), k = 0..N, from both FMUs driven by fmpy's FMU2Slave API. `order` "gauss-seidel":
     plant outputs → controller inputs → controller output → plant input, then step; "jacobi":
-    read every output first, then set every input, then step."""
+    read every output first, then set every input, then step. `controller`: Integer settings
+    bound over the .ssp's ({"timing": 1}); `record`: a dict that gets u(t_k) as "u"."""
     unpacked = pathlib.Path(extract(str(ssp_path)))
     bindings = ssp_bindings(ssp_path)
+    for name, value in (controller or {}).items():
+        assert bindings["controller"].get(name, ("Integer",))[0] == "Integer", name
+        bindings["controller"][name] = ("Integer", value)
     fmus, var = {}, {}
     for name in ["plant", "controller"]:
         path = unpacked / "resources" / f"ehra_{name}.fmu"
@@ -96,10 +104,11 @@ def fmu2slave_loop(ssp_path, order):
     plant, ctrl = fmus["plant"], fmus["controller"]
     vr = lambda inst, n: var[inst][n].valueReference  # noqa: E731
     meas = ["theta_meas", "p1_meas", "p2_meas"]
-    theta = []
+    theta, commands = [], []
     for k in range(N + 1):
         t = k * STEP
         theta.append(plant.getReal([vr("plant", "theta")])[0])
+        commands.append(ctrl.getReal([vr("controller", "pump_speed_cmd")])[0])
         if order == "jacobi":
             y = plant.getReal([vr("plant", n) for n in meas])
             u = ctrl.getReal([vr("controller", "pump_speed_cmd")])
@@ -114,6 +123,8 @@ def fmu2slave_loop(ssp_path, order):
     for f in fmus.values():
         f.terminate()
         f.freeInstance()
+    if record is not None:
+        record["u"] = np.array(commands)
     return np.array(theta)
 
 
@@ -149,16 +160,23 @@ assert abs(ex.status().current_time * 1e-9 - {STOP}) < 1e-9, ex.status().current
 np.save(sys.argv[1], np.array(theta))
 ''')
     out = tmp_path / "theta.npy"
-    r = subprocess.run([sys.executable, str(script), str(out)], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, str(script), str(out)], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, f"libcosim run failed:\n{r.stdout}\n{r.stderr}"
     return np.load(out), r.stdout + r.stderr
 
 
-def assert_same(name, theirs, ours):
+def assert_same(name, theirs, ours, tolerance=TOLERANCE):
+    """Within `tolerance`; at TOLERANCE (0) the float64 bit patterns must be equal (so that -0.0
+    against 0.0 counts too)."""
+    theirs, ours = np.asarray(theirs, dtype=np.float64), np.asarray(ours, dtype=np.float64)
     assert theirs.shape == ours.shape, (name, theirs.shape, ours.shape)
     worst = np.max(np.abs(theirs - ours))
     k = int(np.argmax(np.abs(theirs - ours)))
-    assert worst <= TOLERANCE, f"{name}: max |Δθ| = {worst:.3g} rad at row {k}"
+    assert worst <= tolerance, f"{name}: max |Δθ| = {worst:.3g} rad at row {k}"
+    if tolerance == 0.0:
+        where = first_different_bits(theirs, ours)
+        assert where is None, f"{name}: row {where[0]}: {theirs[where]!r} vs {ours[where]!r} (bits differ)"
+    print(f"{name}: max |Δ| = {worst:.3g}")
 
 
 def test_fmu2slave_gauss_seidel_and_jacobi_equal_the_harness(ssp_path, harness_theta):
@@ -169,8 +187,8 @@ def test_fmu2slave_gauss_seidel_and_jacobi_equal_the_harness(ssp_path, harness_t
 
 def test_fmpy_simulate_ssp_equals_the_harness(ssp_path, harness_theta):
     """fmpy records only the connectors, and θ is none: the same command sequence into the same
-    deterministic plant FMU is the same θ(t), so the command is compared to 1e-9 rad/s and the
-    measured angle (what the plant outputs) to 1e-9 rad."""
+    deterministic plant FMU is the same θ(t), so the command and the measured angle (what the
+    plant outputs) are compared bit for bit."""
     result = fmpy_ssp_run(ssp_path)
     ours = harness_theta
     assert_same("fmpy simulate_ssp θ_meas", np.asarray(result["plant.theta_meas"]), ours["plant.theta_meas"][1:])
@@ -181,7 +199,7 @@ def test_fmpy_simulate_ssp_equals_the_harness(ssp_path, harness_theta):
 def test_libcosim_loads_without_warnings_and_equals_the_harness(ssp_path, harness_theta, tmp_path):
     theta, log = libcosim_theta(ssp_path, tmp_path)
     assert "warning" not in log.lower() and "error" not in log.lower(), log
-    assert_same("libcosim", theta, harness_theta["plant.theta"][1:])
+    assert_same("libcosim", theta, harness_theta["plant.theta"][1:], LIBCOSIM_TOLERANCE)
 
 
 def test_the_shipped_loop_tracks_within_1_5x_of_the_zero_delay_paper_loop(ssp_path, harness_theta, tmp_path):
@@ -226,3 +244,40 @@ def test_claims_a_and_b_hold_in_s1_with_the_delayed_timing(ssp_path, tmp_path):
     best_other = min(m["pid"][0], m["smc"][0])
     assert best_other >= 3.0 * worst_ehgo, f"(a): {best_other:.4g} vs {worst_ehgo:.4g}"
     assert m["smc_ehgo"][1] >= 10.0 * m["hosmc_ehgo"][1], f"(b): {m['smc_ehgo'][1]:.0f} vs {m['hosmc_ehgo'][1]:.0f}"
+
+
+def test_zero_delay_timing_oscillates_under_a_jacobi_master_and_tracks_under_ours(ssp_path, tmp_path):
+    """The documented limit (README, Known limits): with `timing` = 1 (zero delay) the command at
+    t_k depends on θ_meas(t_k), so the master's order matters. A Jacobi master (fmpy's FMU2Slave
+    reading every output before setting any input, as simulate_ssp and libcosim do) pairs u_k
+    with y_k−1 and the EHGO laws oscillate at the pump limit; the Gauss-Seidel order the
+    dependencies ask for (plant → controller → plant) gives the harness's own run bit for bit,
+    which tracks. The shipped .ssp (HOSMC + EHGO, the S1 reference and payload) with only
+    timing = 1 and s2_estimator = 1 bound over it."""
+    zero_delay = {"timing": 1, "s2_estimator": 1}
+    jac, gs = {}, {}
+    theta_jacobi = fmu2slave_loop(ssp_path, "jacobi", zero_delay, jac)
+    theta_gs = fmu2slave_loop(ssp_path, "gauss-seidel", zero_delay, gs)
+    ours = harness_run(scenario(tmp_path, ssp_path), tmp_path / "zero.csv",
+                       "controller.timing=1", "controller.s2_estimator=1")
+    assert_same("FMU2Slave gauss-seidel, zero delay", theta_gs, ours["plant.theta"])
+
+    t = np.arange(N + 1) * STEP
+    late = t >= 2.0 - 1e-9
+    ref = ours["controller.theta_ref"]
+
+    def rms(theta):
+        return math.sqrt(float(np.mean((ref[late] - theta[late]) ** 2)))
+
+    u_limit = float(np.max(np.abs(jac["u"])))
+    at_limit = float(np.mean(np.abs(jac["u"][late]) >= 0.999 * u_limit))
+    flips = int(np.sum(np.diff(np.sign(jac["u"][late])) != 0))
+    print(f"zero delay: Jacobi RMS e {1e3 * rms(theta_jacobi):.1f} mrad, |u| at {u_limit:.1f} rad/s "
+          f"{100 * at_limit:.0f} % of the time, {flips} sign changes; Gauss-Seidel {1e3 * rms(theta_gs):.2f} mrad")
+    # The limit as documented: ≈ 683 mrad RMS (measured 683.2), the command at the pump limit
+    # most of the time and switching sign back and forth (measured: 84 %, 30 sign changes)...
+    assert abs(1e3 * rms(theta_jacobi) - 683) < 1.0, f"Jacobi, zero delay: {1e3 * rms(theta_jacobi):.1f} mrad"
+    assert u_limit == pytest.approx(100 * math.pi, rel=1e-3), u_limit  # the pump's limit, 3000 rpm
+    assert at_limit > 0.5 and flips >= 10, (at_limit, flips)
+    # ...while the order by the dependencies tracks: the S1 zero-delay figure, 3.23 mrad.
+    assert abs(1e3 * rms(theta_gs) - 3.23) < 0.01, f"Gauss-Seidel, zero delay: {1e3 * rms(theta_gs):.3f} mrad"

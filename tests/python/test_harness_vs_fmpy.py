@@ -1,6 +1,9 @@
 """Verification of the harness against an independent master: the same closed loop (same FMUs,
 same parameters, same seed, the SPEC §4 protocol) driven by fmpy's FMU2Slave must give the harness's
-CSV to 1e-12 relative, for S1 with HOSMC + EHGO and S3 with PID (and the others for good measure).
+CSV bit for bit, for S1 with HOSMC + EHGO and S3 with PID (and the others for good measure): the
+harness writes each float64 in the shortest form that reads back to the same value (ryu), Python's
+`float()` reads it back correctly rounded, and the two float64 arrays are compared as their
+64-bit patterns (so -0.0 against 0.0, or one unit in the last place, is a failure).
 
 The fmpy master (`conftest.fmpy_closed_loop`) reads the same inputs the harness does — the .ssp's bindings, the scenario
 TOML, the .ssv gain file — but implements the stepping itself, from the SPEC text:
@@ -14,7 +17,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import CONTROLLERS, REPO_ROOT, fmpy_closed_loop, harness_cmd
+from conftest import CONTROLLERS, REPO_ROOT, first_different_bits, fmpy_closed_loop, harness_cmd, read_csv_exact
 
 
 def harness_csv(ssp_path, scenario_id, controller, tmp_path):
@@ -27,11 +30,9 @@ def harness_csv(ssp_path, scenario_id, controller, tmp_path):
     sc.write_text(text)
     out = tmp_path / f"{scenario_id}_{controller}.csv"
     cmd = harness_cmd() + ["run", str(sc), "-o", str(out), "--set", f"controller.controller={CONTROLLERS[controller]}"]
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO_ROOT)
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO_ROOT, timeout=120)
     assert r.returncode == 0, f"{' '.join(cmd)} failed:\n{r.stderr}"
-    header = out.read_text().splitlines()[0]
-    names = [c.strip('"') for c in header.split(",")]
-    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    names, data = read_csv_exact(out)
     return sc, names, data
 
 
@@ -47,13 +48,29 @@ def test_harness_equals_an_independent_fmpy_master(ssp_path, scenario_id, contro
         assert needed in names, needed
     theirs = fmpy_closed_loop(ssp_path, sc, controller, names[1:])
     assert ours.shape == theirs.shape == (2001, len(names))
-    diff = np.abs(ours - theirs)
-    scale = np.maximum(np.abs(ours), np.abs(theirs))
-    bad = diff > 1e-12 * scale
-    if bad.any():
-        k, j = np.argwhere(bad)[0]
-        pytest.fail(f"{names[j]} at t = {ours[k, 0]}: harness {ours[k, j]!r}, fmpy {theirs[k, j]!r}")
+    assert ours.dtype == theirs.dtype == np.float64
+    where = first_different_bits(ours, theirs)
+    if where is not None:
+        k, j = where
+        pytest.fail(f"{names[j]} at t = {ours[k, 0]}: harness {ours[k, j]!r}, fmpy {theirs[k, j]!r} "
+                    f"(bits {ours[k, j:j + 1].view(np.uint64)[0]:#018x} vs {theirs[k, j:j + 1].view(np.uint64)[0]:#018x})")
     # Not a trivially equal pair of dead runs: the loop tracks the 1 rad sine.
     e = ours[:, names.index("controller.theta_ref")] - ours[:, names.index("plant.theta")]
     assert math.sqrt(np.mean(e[200:] ** 2)) < 0.3  # PID under the 20 N·m payload of S3: ~0.1 rad
     assert np.ptp(ours[:, names.index("plant.theta")]) > 1.5
+
+
+def test_the_bitwise_comparison_sees_one_ulp_and_the_sign_of_zero(tmp_path):
+    """The comparison itself: the CSV text reads back to the very bits written, and one unit in
+    the last place or -0.0 for 0.0 is a difference."""
+    values = np.array([[0.0, 0.1, 1e-7, -2.5e-310, 1.0 / 3.0, 6.02214076e23]])
+    path = tmp_path / "x.csv"
+    path.write_text('"time","a","b","c","d","e"\n' + ",".join(repr(float(v)) for v in values[0]) + "\n")
+    _, back = read_csv_exact(path)
+    assert first_different_bits(back, values) is None
+    one_ulp = values.copy()
+    one_ulp[0, 4] = np.nextafter(one_ulp[0, 4], 1.0)
+    assert first_different_bits(one_ulp, values) == (0, 4)
+    signed = values.copy()
+    signed[0, 0] = -0.0
+    assert first_different_bits(signed, values) == (0, 0)

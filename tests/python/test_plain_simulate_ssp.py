@@ -18,7 +18,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.ssp.simulation import simulate_ssp
 
-from test_cross_master import N, STEP, STOP, TOLERANCE, harness_run, scenario, ssp_bindings
+from test_cross_master import N, STEP, STOP, assert_same, harness_run, scenario, ssp_bindings
 
 
 def start_values(ssp_path, tmp_path):
@@ -63,8 +63,7 @@ def test_plain_simulate_ssp_is_the_harness_loop(ssp_path, tmp_path):
     """Row i of simulate_ssp holds the connectors at t_{i+1} (see test_cross_master.py). Against
     `harness run` of the same .ssp (bindings applied): every binding is an FMU start value (test
     above), the FMUs are deterministic and the command depends on no current input, so any master
-    order gives the same values. Tolerance: test_cross_master's 1e-9 (rad, rad/s), room for the
-    last bits of a libm call on another code path; the difference measured is 0."""
+    order gives the same values, compared bit for bit (test_cross_master's assert_same)."""
     plain = simulate_ssp(str(ssp_path), stop_time=STOP, step_size=STEP)
     assert len(plain) == N and plain["time"][0] == 0.0
     theta = np.asarray(plain["plant.theta_meas"])
@@ -73,9 +72,7 @@ def test_plain_simulate_ssp_is_the_harness_loop(ssp_path, tmp_path):
 
     same = harness_run(scenario(tmp_path, ssp_path), tmp_path / "h.csv")
     for name, theirs in [("plant.theta_meas", theta), ("controller.pump_speed_cmd", u)]:
-        ours = same[name][1:]
-        worst = float(np.max(np.abs(theirs - ours)))
-        assert worst <= TOLERANCE, f"plain simulate_ssp {name}: max |Δ| = {worst:.3g} at row {int(np.argmax(np.abs(theirs - ours)))}"
+        assert_same(f"plain simulate_ssp {name}", theirs, same[name][1:])
 
     t_next = np.asarray(plain["time"]) + STEP
     plain_rms = rms_after_2s(t_next, theta)
