@@ -19,6 +19,8 @@ use std::mem::size_of;
 use std::path::Path;
 use std::process::Command;
 
+use child_timeout::CommandExt;
+
 use fmi3_sys::*;
 
 /// The C spelling of a Rust type as `stringify!` wrote it in `SIGNATURES`.
@@ -152,7 +154,7 @@ fn every_type_constant_and_signature_matches_the_standard_headers() {
         .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-fsyntax-only", "-I"])
         .arg(headers())
         .arg(&source)
-        .output()
+        .timed_output()
         .unwrap_or_else(|e| panic!("running the C compiler `{compiler}`: {e}"));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(

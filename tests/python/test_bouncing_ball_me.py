@@ -62,7 +62,8 @@ def test_the_two_interface_description_validates(tmp_path):
     xml = tmp_path / "modelDescription.xml"
     with zipfile.ZipFile(path) as z:
         xml.write_bytes(z.read("modelDescription.xml"))
-    run = subprocess.run([xmllint, "--noout", "--schema", str(xsd), str(xml)], capture_output=True, text=True)
+    run = subprocess.run([xmllint, "--noout", "--schema", str(xsd), str(xml)], capture_output=True, text=True,
+                         timeout=60)
     assert run.returncode == 0, run.stderr
     md = read_model_description(str(path))
     assert md.modelExchange is not None and md.coSimulation is not None

@@ -28,7 +28,7 @@ def test_model_description_matches_the_fmi2_schema(fmu, tmp_path):
     xml = tmp_path / "modelDescription.xml"
     xml.write_bytes(read_member(fmu, "modelDescription.xml"))
     result = subprocess.run(
-        [xmllint, "--noout", "--schema", str(FMI2_XSD), str(xml)], capture_output=True, text=True
+        [xmllint, "--noout", "--schema", str(FMI2_XSD), str(xml)], capture_output=True, text=True, timeout=60
     )
     assert result.returncode == 0, result.stderr
 

@@ -36,7 +36,8 @@ def unpacked(ssp_path, tmp_path_factory) -> pathlib.Path:
 def xmllint(xml: pathlib.Path, xsd: str):
     exe = shutil.which("xmllint")
     assert exe, "xmllint is missing (apt-get install libxml2-utils; `cargo xtask test` installs it)"
-    r = subprocess.run([exe, "--noout", "--schema", str(SCHEMA_DIR / xsd), str(xml)], capture_output=True, text=True)
+    r = subprocess.run([exe, "--noout", "--schema", str(SCHEMA_DIR / xsd), str(xml)], capture_output=True, text=True,
+                       timeout=60)
     assert r.returncode == 0, f"{xml.name} is not valid against {xsd}:\n{r.stderr}"
 
 

@@ -22,7 +22,7 @@ def harness_run_csv(scenario, out, sets):
     cmd = harness_cmd() + ["run", str(scenario), "-o", str(out)]
     for name, value in sets.items():
         cmd += ["--set", f"{name}={value}"]
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO_ROOT)
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO_ROOT, timeout=120)
     assert r.returncode == 0, f"{' '.join(cmd)} failed:\n{r.stderr}"
     header = out.read_text().splitlines()[0]
     return [c.strip('"') for c in header.split(",")], np.loadtxt(out, delimiter=",", skiprows=1)

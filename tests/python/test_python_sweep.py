@@ -67,7 +67,7 @@ def study(tmp_path_factory) -> pathlib.Path:
 def cli_table(study, tmp_path_factory) -> bytes:
     out = tmp_path_factory.mktemp("cli")
     cmd = sweep_cmd() + [str(study), "-o", str(out), "-q"]
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO_ROOT)
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO_ROOT, timeout=240)
     assert r.returncode == 0, f"{' '.join(cmd)} failed:\n{r.stderr}"
     table = (out / "runs.csv").read_bytes()
     assert table.count(b"\n") == 201
@@ -278,10 +278,10 @@ def test_the_command_line_form(study, cli_table, cluster, tmp_path):
     c, _ = cluster
     cmd = [sys.executable, "-m", "ehra_harness", "sweep", str(study), "--scheduler", c.scheduler_address,
            "-o", str(tmp_path), "--chunk-size", "20", "-q"]
-    r = subprocess.run(cmd, capture_output=True, text=True)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
     assert r.returncode == 0, r.stderr
     assert "200 runs computed" in r.stdout and "10 chunks" in r.stdout, r.stdout
     assert (tmp_path / "runs.csv").read_bytes() == cli_table
     bad = subprocess.run([sys.executable, "-m", "ehra_harness", "sweep", str(tmp_path / "missing.toml")],
-                         capture_output=True, text=True)
+                         capture_output=True, text=True, timeout=60)
     assert bad.returncode == 1 and "missing.toml" in bad.stderr

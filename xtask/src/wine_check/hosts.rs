@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{Context, ensure};
+use child_timeout::CommandExt;
 
 use crate::cross::AARCH64_LINUX;
 use crate::paths::repo_root;
@@ -116,14 +117,17 @@ pub(super) fn build_fmi3_hosts(work: &Path) -> anyhow::Result<Fmi3Hosts> {
 }
 
 pub(super) fn compile(compiler: &str, args: &[String]) -> anyhow::Result<()> {
-    let status = Command::new(compiler)
+    // Under a time limit (child-timeout's, 300 s by default): a compiler never hangs the check.
+    let out = Command::new(compiler)
         .args(args)
-        .status()
+        .timed_output()
         .with_context(|| format!("running {compiler}"))?;
     ensure!(
-        status.success(),
-        "{compiler} {} failed ({status})",
-        args.join(" ")
+        out.status.success(),
+        "{compiler} {} failed ({}):\n{}",
+        args.join(" "),
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
     );
     Ok(())
 }

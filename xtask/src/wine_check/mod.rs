@@ -33,11 +33,12 @@ mod traces;
 
 pub use fmi3::run as run_fmi3;
 
-use std::io::Read;
+use std::io::Read as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use anyhow::{Context, bail, ensure};
+use child_timeout::CommandExt;
 
 use crate::fmus;
 use crate::package::{fmu_dir, test_fmu_dir};
@@ -323,47 +324,10 @@ fn host_output(exe: &Path, args: &[String]) -> anyhow::Result<Output> {
 const HOST_RUN_LIMIT: std::time::Duration = std::time::Duration::from_secs(300);
 
 /// Runs `cmd` to its end and returns what it printed; killed, and an error naming `what`, after
-/// [`HOST_RUN_LIMIT`].
+/// [`HOST_RUN_LIMIT`] (child-timeout's wait, the one every test's child runs under).
 fn output_within(mut cmd: Command, what: &str) -> anyhow::Result<Output> {
-    use std::process::Stdio;
-    let mut child = cmd
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .with_context(|| format!("running {what}"))?;
-    let reader = |pipe: Option<Box<dyn Read + Send>>| {
-        std::thread::spawn(move || {
-            let mut data = Vec::new();
-            if let Some(mut p) = pipe {
-                let _ = p.read_to_end(&mut data);
-            }
-            data
-        })
-    };
-    let stdout = reader(child.stdout.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
-    let stderr = reader(child.stderr.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
-    let deadline = std::time::Instant::now() + HOST_RUN_LIMIT;
-    let status = loop {
-        if let Some(status) = child.try_wait().with_context(|| format!("waiting for {what}"))? {
-            break status;
-        }
-        if std::time::Instant::now() >= deadline {
-            let _ = child.kill();
-            let _ = child.wait();
-            bail!(
-                "{what} did not finish within {} s and was killed",
-                HOST_RUN_LIMIT.as_secs()
-            );
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    };
-    let join = |h: std::thread::JoinHandle<Vec<u8>>| h.join().unwrap_or_default();
-    Ok(Output {
-        status,
-        stdout: join(stdout),
-        stderr: join(stderr),
-    })
+    cmd.timed_output_within(HOST_RUN_LIMIT)
+        .with_context(|| format!("running {what}"))
 }
 
 /// The host's stdout when it exited with 0, else an error with everything it printed.

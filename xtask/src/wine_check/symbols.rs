@@ -9,6 +9,7 @@ use std::path::Path;
 use std::process::Command;
 
 use anyhow::{Context, ensure};
+use child_timeout::CommandExt;
 
 use super::MINGW_OBJDUMP;
 
@@ -177,7 +178,7 @@ fn objdump_t(so: &Path) -> anyhow::Result<String> {
     let out = Command::new(objdump)
         .arg("-T")
         .arg(so)
-        .output()
+        .timed_output()
         .with_context(|| format!("running {objdump} -T"))?;
     ensure!(out.status.success(), "{objdump} -T {} failed", so.display());
     Ok(String::from_utf8_lossy(&out.stdout).into_owned())
@@ -257,7 +258,7 @@ pub(super) fn check_elf_needs(so: &Path) -> anyhow::Result<ElfNeeds> {
     let out = Command::new("readelf")
         .args(["-d", "-W"])
         .arg(so)
-        .output()
+        .timed_output()
         .context("running readelf -d")?;
     ensure!(out.status.success(), "readelf -d {} failed", so.display());
     let needed = parse_needed(&String::from_utf8_lossy(&out.stdout));
@@ -308,7 +309,7 @@ pub(super) fn check_pe_api(dll: &Path, api: Api) -> anyhow::Result<()> {
     let out = Command::new(MINGW_OBJDUMP)
         .arg("-p")
         .arg(dll)
-        .output()
+        .timed_output()
         .with_context(|| {
             format!("running {MINGW_OBJDUMP} (scripts/setup_windows_toolchain.sh installs it)")
         })?;
