@@ -479,12 +479,12 @@ macro_rules! export_fmu {
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetBinary(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _s: *mut usize, _v: *mut fmi3Binary, _n: usize) -> fmi3Status {
                 // SAFETY: the importer's FMI 3.0 contract is forwarded unchanged.
-                unsafe { ffi::unsupported::<M>(c, "fmi3GetBinary", None, $crate::state::allowed::GET, "this FMU has no Binary variables") }
+                unsafe { ffi::no_such_type::<M>(c, "fmi3GetBinary", false, "Binary", vr, nvr) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3SetBinary(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _s: *const usize, _v: *const fmi3Binary, _n: usize) -> fmi3Status {
                 // SAFETY: the importer's FMI 3.0 contract is forwarded unchanged.
-                unsafe { ffi::unsupported::<M>(c, "fmi3SetBinary", None, $crate::state::allowed::SET, "this FMU has no Binary variables") }
+                unsafe { ffi::no_such_type::<M>(c, "fmi3SetBinary", true, "Binary", vr, nvr) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {

@@ -7,14 +7,16 @@
 //!
 //! The oracle is written from the FMI 3.0 standard's description of the states and of which
 //! functions each allows (FMI 3.0.2 §2.3 "common states", §3.2 Model Exchange, §4.2
-//! Co-Simulation), not from `fmi3/src/state.rs`. A call is *refused* when it returns fmi3Error
-//! and logs "illegal call sequence", "instantiated for" (the wrong interface) or, for a function
-//! these FMUs do not offer in any state, "not supported by this FMU"; any other answer is
-//! *legal* (fmi3OK/Warning, or fmi3Error/Discard for another reason that the log
-//! names: "not supported", "no structural parameters", argument sizes). Where the standard
-//! leaves a cell to the FMU, or the cell concerns something these FMUs do not have (clocks,
-//! Scheduled Execution, Configuration Mode), the oracle says [`Cell::Either`]: the call must
-//! still answer with a status (no crash, no fmi3Fatal) and log why if it fails.
+//! Co-Simulation), not from `fmi3/src/state.rs`. A *refused* call returns fmi3Error and logs
+//! "illegal call sequence" or "instantiated for" (the wrong interface); a *legal* one returns
+//! fmi3OK or fmi3Warning, with no exception but those of [`LEGAL_BUT_ERROR`] (each with its
+//! reason and the message it must log). A function that the description says the FMU does not
+//! offer at all ([`not_offered`]: a capability flag is false, or the FMU has no clocks, no
+//! Scheduled Execution) is refused in every state, by the state or with "not supported by this
+//! FMU"; no other function may answer "not supported". Where the standard leaves a cell to the
+//! FMU, or the cell concerns something these FMUs do not have (clocks, Configuration Mode), the
+//! oracle says [`Cell::Either`]: the call must still answer with a status (no crash, no
+//! fmi3Fatal) and log why if it fails.
 //! Configuration Mode and Reconfiguration Mode are unreachable (no structural parameters),
 //! Event Mode for Co-Simulation too (eventModeUsed is refused), and fmi3Fatal is never
 //! returned by these binaries (no call can make them), so those states have no column.
@@ -317,6 +319,81 @@ fn expected(function: &str, iface: Iface, s: St) -> Cell {
         other => panic!("the oracle has no row for {other}"),
     }
 }
+
+/// The functions the FMU does not offer at all, by its modelDescription.xml, with the attribute
+/// that says so (checked against the packaged description by [`check_not_offered`]). FMI 3.0
+/// forbids calling them (§2.2.10: the dependency functions only with
+/// providesPerElementDependencies; §2.2.11: the partial derivatives only with their flag;
+/// §4.2.1: output derivatives up to maxOutputDerivativeOrder; clocks and
+/// fmi3EvaluateDiscreteStates only with clocks; fmi3ActivateModelPartition only in Scheduled
+/// Execution), so "not supported by this FMU" is a refusal as good as "illegal call sequence".
+fn not_offered(identifier: &str, function: &str) -> Option<&'static str> {
+    match function {
+        "fmi3GetNumberOfVariableDependencies" | "fmi3GetVariableDependencies" => {
+            Some("providesPerElementDependencies absent (false)")
+        }
+        "fmi3GetDirectionalDerivative" if identifier == "ehra_controller" => {
+            Some("providesDirectionalDerivatives=\"false\"")
+        }
+        "fmi3GetAdjointDerivative" if identifier == "ehra_controller" => {
+            Some("providesAdjointDerivatives=\"false\"")
+        }
+        "fmi3GetOutputDerivatives" => Some("maxOutputDerivativeOrder=\"0\""),
+        "fmi3EvaluateDiscreteStates"
+        | "fmi3GetClock"
+        | "fmi3SetClock"
+        | "fmi3GetIntervalDecimal"
+        | "fmi3GetIntervalFraction"
+        | "fmi3GetShiftDecimal"
+        | "fmi3GetShiftFraction"
+        | "fmi3SetIntervalDecimal"
+        | "fmi3SetIntervalFraction"
+        | "fmi3SetShiftDecimal"
+        | "fmi3SetShiftFraction" => Some("no <Clock> variable"),
+        "fmi3ActivateModelPartition" => Some("no <ScheduledExecution>"),
+        _ => None,
+    }
+}
+
+/// The reasons of [`not_offered`] hold in the packaged description of `identifier`.
+fn check_not_offered(identifier: &str) {
+    let fmu = integration_tests::raw::fmu_dir()
+        .join("fmi3")
+        .join(format!("{identifier}.fmu"));
+    let xml = harness::fmu::archive::read_entry(&fmu, "modelDescription.xml", 1 << 28)
+        .unwrap()
+        .expect("modelDescription.xml");
+    let xml = String::from_utf8(xml).unwrap();
+    for function in FUNCTIONS {
+        let Some(reason) = not_offered(identifier, function) else {
+            continue;
+        };
+        let holds = match reason {
+            "providesPerElementDependencies absent (false)" => {
+                !xml.contains("providesPerElementDependencies=")
+            }
+            "no <Clock> variable" => !xml.contains("<Clock"),
+            "no <ScheduledExecution>" => !xml.contains("<ScheduledExecution"),
+            attribute => xml.contains(attribute),
+        };
+        assert!(
+            holds,
+            "{identifier}: {function} is taken as not offered ({reason}), but the description says otherwise"
+        );
+    }
+    // and the functions taken as offered are: the controller's partial derivatives aside, the
+    // plant declares both flags true.
+    if identifier == "ehra_plant" {
+        assert!(
+            xml.contains("providesDirectionalDerivatives=\"true\"")
+                && xml.contains("providesAdjointDerivatives=\"true\"")
+        );
+    }
+}
+
+/// Legal cells in which the binary answers fmi3Error, each with the message it must log and why
+/// that is right. Nothing else legal may fail.
+const LEGAL_BUT_ERROR: &[(&str, Iface, St, &str, &str)] = &[];
 
 // ---- loading and instances --------------------------------------------------------------------
 
@@ -740,10 +817,11 @@ fn status_name(s: fmi3Status) -> &'static str {
 
 /// Runs the matrix for one binary and interface; returns the number of calls checked and the
 /// disagreements (empty when the binary follows the oracle).
-fn matrix(identifier: &str, iface: Iface) -> (usize, Vec<String>) {
+fn matrix(identifier: &str, iface: Iface) -> (usize, usize, Vec<String>) {
     let lib = open(identifier);
     let states = if iface == Iface::Me { ME_STATES } else { CS_STATES };
     let donor = Inst::new(&lib, iface).to(iface, Initialization);
+    check_not_offered(identifier);
     let mut checked = 0;
     let mut strict = 0;
     let mut wrong = Vec::new();
@@ -760,17 +838,27 @@ fn matrix(identifier: &str, iface: Iface) -> (usize, Vec<String>) {
                 && log
                     .iter()
                     .any(|m| m.contains("illegal call sequence") || m.contains("instantiated for"));
-            // ... or, for a function this FMU does not offer at all (Scheduled Execution,
-            // clocked partitions), by that reason.
+            // ... or, for a function this FMU does not offer at all, by that reason.
             let unsupported =
                 status == fmi3Error && log.iter().any(|m| m.contains("not supported by this FMU"));
             let cell = expected(function, iface, s);
             strict += usize::from(cell != Either);
             let answered = status != fmi3Fatal && (status <= fmi3Warning || !log.is_empty());
+            let offered = not_offered(identifier, function).is_none();
+            let exception = LEGAL_BUT_ERROR
+                .iter()
+                .find(|&&(f, i, st, _, _)| f == function && i == iface && st == s);
             let ok = match cell {
-                Legal => !by_state && answered,
-                Refused => by_state || unsupported,
                 Either => answered,
+                // Not offered: refused in every state the standard would allow it in, too.
+                _ if !offered => by_state || unsupported,
+                Legal => match exception {
+                    None => status <= fmi3Warning,
+                    Some(&(_, _, _, message, _)) => {
+                        status == fmi3Error && log.iter().any(|m| m.contains(message))
+                    }
+                },
+                Refused => by_state,
             };
             if !ok {
                 wrong.push(format!(
@@ -788,8 +876,13 @@ fn matrix(identifier: &str, iface: Iface) -> (usize, Vec<String>) {
         checked += 1;
     }
     eprintln!("{identifier} {iface:?}: {checked} calls, {strict} of them against a Legal/Refused cell");
-    (checked, wrong)
+    (checked, strict, wrong)
 }
+
+/// Calls of the two Co-Simulation matrices held to a Legal or Refused cell (of 710).
+const CS_STRICT: usize = 474;
+/// Calls of the Model Exchange matrix held to a Legal or Refused cell (of 426).
+const ME_STRICT: usize = 305;
 
 /// Seen to fail: with `expected` saying fmi3DoStep is legal in Initialization Mode, the CS
 /// matrices report that one cell per binary ("the oracle says Legal, the binary returned
@@ -797,10 +890,12 @@ fn matrix(identifier: &str, iface: Iface) -> (usize, Vec<String>) {
 #[test]
 fn co_simulation_state_matrix_of_both_binaries() {
     let mut total = 0;
+    let mut strict = 0;
     let mut wrong = Vec::new();
     for id in ["ehra_plant", "ehra_controller"] {
-        let (n, w) = matrix(id, Iface::Cs);
+        let (n, k, w) = matrix(id, Iface::Cs);
         total += n;
+        strict += k;
         wrong.extend(w);
     }
     assert!(
@@ -811,13 +906,19 @@ fn co_simulation_state_matrix_of_both_binaries() {
     );
     // 70 functions and fmi3FreeInstance in 5 states, for two binaries.
     assert_eq!(total, 2 * 5 * (FUNCTIONS.len() + 1));
-    eprintln!("FMI 3.0 Co-Simulation state matrix: {total} calls checked");
+    // The cells held to Legal/Refused (the rest are Either): pinned, so that a cell moved to
+    // Either shows up here.
+    assert_eq!(
+        strict, CS_STRICT,
+        "strict cells of the two Co-Simulation matrices"
+    );
+    eprintln!("FMI 3.0 Co-Simulation state matrix: {total} calls checked, {strict} strictly");
 }
 
 /// Seen to fail with `expected` allowing fmi3SetContinuousStates in Event Mode.
 #[test]
 fn model_exchange_state_matrix_of_the_plant() {
-    let (n, wrong) = matrix("ehra_plant", Iface::Me);
+    let (n, strict, wrong) = matrix("ehra_plant", Iface::Me);
     assert!(
         wrong.is_empty(),
         "{} disagreements:\n{}",
@@ -825,5 +926,6 @@ fn model_exchange_state_matrix_of_the_plant() {
         wrong.join("\n")
     );
     assert_eq!(n, 6 * (FUNCTIONS.len() + 1));
-    eprintln!("FMI 3.0 Model Exchange state matrix: {n} calls checked");
+    assert_eq!(strict, ME_STRICT, "strict cells of the Model Exchange matrix");
+    eprintln!("FMI 3.0 Model Exchange state matrix: {n} calls checked, {strict} strictly");
 }
