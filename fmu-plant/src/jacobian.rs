@@ -231,6 +231,9 @@ mod tests {
     /// Each entry is compared to 1e-6 relative to the larger of the two and of the row's scale
     /// (the largest |∂f/∂k·Δk_nominal| over the row divided by that known's nominal), so that a
     /// structurally zero entry beside large ones is judged by the row, not by itself.
+    /// The few points within ten probe steps of a kink (motor limit, |F| = 0) are not compared;
+    /// at least 990 of the 1000 must be, and each regime above must be among the compared ones
+    /// at least 50 times (counted after the skip).
     /// Seen to fail with the c_es term of the contact rate in ζ4's row dropped.
     #[test]
     fn analytic_jacobian_matches_central_differences() {
@@ -240,7 +243,8 @@ mod tests {
         // differences (h and h/2) leaves an error of order (h/ε)⁴.
         let steps: Row = [1e-4, 1e-5, 20.0, 20.0, 1e-2, 1e-1];
         let nominal: Row = [1.0, 1.0, 1e7, 1e7, 100.0, 100.0];
-        let mut contacts = [0usize; 3];
+        let mut checked = 0usize;
+        let mut regimes = std::collections::BTreeMap::<&str, usize>::new();
         for case in 0..1000 {
             let p = PlantParams {
                 t_c: if case % 2 == 0 { 0.0 } else { 2.0 },
@@ -269,11 +273,33 @@ mod tests {
                 _ if theta > 0.0 => Contact::Upper,
                 _ => Contact::Lower,
             };
-            contacts[contact as usize] += 1;
             let known: Row = [x[0], x[1], x[2], x[3], u_cmd, force];
             // Keep the probes off the kinks the model really has (motor limit, |F| at 0).
             if (u_cmd.abs() - p.u_max).abs() < 10.0 * steps[4] || force.abs() < 10.0 * steps[5] {
                 continue;
+            }
+            checked += 1;
+            let crack = p.p_t - p.p_cr;
+            for (name, on) in [
+                ("check valve 1 open", crack - x[P1] > 0.0),
+                ("check valve 1 shut", crack - x[P1] <= 0.0),
+                ("check valve 2 open", crack - x[P2] > 0.0),
+                ("check valve 2 shut", crack - x[P2] <= 0.0),
+                ("relief valve 1 open", x[P1] > p.p_set),
+                ("relief valve 1 shut", x[P1] <= p.p_set),
+                ("relief valve 2 open", x[P2] > p.p_set),
+                ("relief valve 2 shut", x[P2] <= p.p_set),
+                ("free", contact == Contact::Free),
+                ("upper stop", contact == Contact::Upper),
+                ("lower stop", contact == Contact::Lower),
+                ("pump saturated", u_cmd.abs() > p.u_max),
+                ("pump unsaturated", u_cmd.abs() < p.u_max),
+                ("Coulomb friction", p.t_c > 0.0),
+                ("no Coulomb friction", p.t_c == 0.0),
+                ("payload inertia", p.payload_inertia),
+                ("no payload inertia", !p.payload_inertia),
+            ] {
+                *regimes.entry(name).or_default() += usize::from(on);
             }
             let analytic = rows(&partials(contact, &x, u_cmd, force, &p));
             let mut numeric = [[0.0; KNOWNS]; 10];
@@ -307,7 +333,14 @@ mod tests {
                 }
             }
         }
-        assert!(contacts.iter().all(|&n| n > 150), "regimes covered: {contacts:?}");
+        println!("{checked} of 1000 points compared; regimes: {regimes:?}");
+        assert!(checked >= 990, "only {checked} of 1000 points compared");
+        assert_eq!(regimes.len(), 17);
+        let thin: Vec<_> = regimes.iter().filter(|&(_, &n)| n < 50).collect();
+        assert!(
+            thin.is_empty(),
+            "regimes compared fewer than 50 times: {thin:?} (all: {regimes:?})"
+        );
     }
 
     /// Seen to fail with the x < 0 branch written as ½(1 − |x|/s), which cancels to 0 far below

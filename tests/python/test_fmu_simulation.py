@@ -50,7 +50,9 @@ def constant_inputs(path, pump_speed):
 
 @pytest.mark.parametrize("pump_speed", [20.0, -20.0])
 def test_plant_under_constant_pump_speed(plant_fmu, pump_speed):
-    result = simulate(plant_fmu, input=constant_inputs(plant_fmu, pump_speed), output=PLANT_OUTPUTS)
+    # σ_θ = 0 set here (it is also the default), so that the encoder check below always runs.
+    result = simulate(plant_fmu, input=constant_inputs(plant_fmu, pump_speed), output=PLANT_OUTPUTS,
+                      start_values={"sigma_theta": 0.0})
     assert_finite(result, PLANT_OUTPUTS)
     theta, p1, p2 = result["theta"], result["p1"], result["p2"]
     direction = math.copysign(1.0, pump_speed)
@@ -118,10 +120,10 @@ def test_plant_under_constant_pump_speed(plant_fmu, pump_speed):
     assert abs(dp_end - dp_expected) <= q_end / par["k_lk"], (
         f"ΔP(20 s) = {dp_end}, D_p·u/k_lk = {dp_expected} ± {q_end / par['k_lk']}")
 
-    # Sensors: the encoder quantises θ (σ_θ = 0 by default); pressure noise σ_P = 0.05 bar.
+    # Sensors: the encoder quantises θ (σ_θ = 0, set above); pressure noise σ_P = 0.05 bar.
+    # Seen to fail with σ_θ = 1e-3 rad set instead.
     q = 2 * math.pi / start_value(plant_fmu, "enc_counts")
-    if start_value(plant_fmu, "sigma_theta") == 0.0:
-        assert np.max(np.abs(result["theta_meas"] - theta)) <= q / 2 + 1e-12
+    assert np.max(np.abs(result["theta_meas"] - theta)) <= q / 2 + 1e-12
     sigma_p = start_value(plant_fmu, "sigma_p")
     assert np.max(np.abs(result["p1_meas"] - p1)) <= 6 * sigma_p + 1e-9
     assert sigma_p > 0, "the default has pressure noise (SPEC §1.4: 5e3 Pa)"
@@ -150,22 +152,52 @@ def test_plant_at_rest_creeps_at_the_leakage_rate(plant_fmu):
     """u = 0 with the default payload. The initial pressures hold the payload statically, but
     the cross-port leakage lets it creep down at a rate fixed by hand-computable physics. In
     steady creep the chambers' flows balance, D_R·ω = −k_lk·ΔP, and so do the torques,
-    D_R·ΔP = T_L + B·ω, hence ω = −k_lk·T_L / (D_R² + B·k_lk) with T_L = F·r (T_c = 0)."""
+    D_R·ΔP = T_L + B·ω, hence ω = −k_lk·T_L / (D_R² + B·k_lk) with T_L = F·r (T_c = 0).
+
+    The tolerance is what the formula leaves out, bounded from the FMU's own outputs:
+    - the valve flows and the compressibility: V2·(chamber 1's balance) − V1·(chamber 2's) gives
+      D_R·ω + k_lk·ΔP = (V2·q1 − V1·q2)/(V1 + V2) − V1·V2/(β_e·(V1 + V2))·dΔP/dt, whose right
+      side is at most q = max|q_i| + C·max|dΔP/dt| over [10 s, 20 s] (q_i: check minus relief
+      flow of chamber i, a shut valve's regularised K·ε²/(4|x|); C with V_i ≤ V0i + D_R·θ_max;
+      the pressure mode decays at β_e·k_lk·(1/V1 + 1/V2) ≈ 125 s⁻¹, so dΔP/dt is the creep's);
+    - the inertia: D_R·ΔP = T_L + B·ω + J_eff·ω̇, with J_eff ≤ J + F·r²/g (payload inertia on
+      or off) and ω̇ the largest change of ω per second over [10 s, 20 s].
+    Eliminating ΔP: ω − ω_creep = (D_R·δq − k_lk·J_eff·ω̇)/(D_R² + B·k_lk) with |δq| ≤ q, so
+    |ω − ω_creep| ≤ (D_R·q + k_lk·J_eff·|ω̇|)/(D_R² + B·k_lk) =: δω, and
+    |D_R·ΔP − (T_L + B·ω_creep)| ≤ B·δω + J_eff·|ω̇|. The measured mean rate over [10 s, 20 s]
+    obeys the same δω (taken with q and ω̇ over that interval). Added to each: the plant
+    solver's own error, 1e-9 relative to the quantity (its tolerance; the README's 8.6e-9 rad is
+    over a 20 s run of a 1 rad motion). Seen to fail with k_lk taken 1 % larger in ω_creep
+    (the old 2 % passed that)."""
     result = simulate(plant_fmu, input=constant_inputs(plant_fmu, 0.0), output=PLANT_OUTPUTS)
     assert_finite(result, PLANT_OUTPUTS)
-    p = {n: start_value(plant_fmu, n) for n in ["payload_force", "r", "k_lk", "D_R", "B", "T_c", "theta0"]}
+    p = {n: start_value(plant_fmu, n) for n in
+         ["payload_force", "r", "k_lk", "D_R", "B", "T_c", "theta0", "J", "beta_e", "V01", "V02", "theta_max"]}
     assert p["payload_force"] > 0 and p["T_c"] == 0.0, "the default case of SPEC §1.4 is assumed"
     load_torque = p["payload_force"] * p["r"]
     assert result["load_torque"][-1] == pytest.approx(load_torque, rel=1e-12)
     omega_creep = -p["k_lk"] * load_torque / (p["D_R"] ** 2 + p["B"] * p["k_lk"])
     # Starting from the static equilibrium it settles into the creep within a second or so.
     i10 = round(10.0 / STEP)
+    late = slice(i10, None)
+    v1, v2 = p["V01"] + p["D_R"] * p["theta_max"], p["V02"] + p["D_R"] * p["theta_max"]
+    dp_dot = float(np.max(np.abs(np.diff(result["p1"][late] - result["p2"][late])))) / STEP
+    q_valves = max(float(np.max(np.abs(result[f"q_check{c}"][late] - result[f"q_relief{c}"][late]))) for c in (1, 2))
+    q = q_valves + v1 * v2 / (p["beta_e"] * (v1 + v2)) * dp_dot
+    omega_dot = float(np.max(np.abs(np.diff(result["omega"][late])))) / STEP
+    j_eff = p["J"] + p["payload_force"] * p["r"] ** 2 / 9.80665
+    denominator = p["D_R"] ** 2 + p["B"] * p["k_lk"]
+    d_omega = (p["D_R"] * q + p["k_lk"] * j_eff * omega_dot) / denominator + 1e-9 * abs(omega_creep)
+    d_torque = p["B"] * d_omega + j_eff * omega_dot + 1e-9 * load_torque
+    print(f"creep {omega_creep:.6e} rad/s: q ≤ {q:.3e} m³/s, |ω̇| ≤ {omega_dot:.3e} rad/s², "
+          f"tolerance {d_omega / abs(omega_creep):.3e} relative (ω), {d_torque / load_torque:.3e} (torque)")
     measured_rate = (result["theta"][-1] - result["theta"][i10]) / (STOP_TIME - 10.0)
-    assert measured_rate == pytest.approx(omega_creep, rel=0.02)
-    assert result["omega"][-1] == pytest.approx(omega_creep, rel=0.02)
+    assert abs(measured_rate - omega_creep) <= d_omega, f"mean rate {measured_rate}, ω_creep {omega_creep} ± {d_omega}"
+    assert abs(result["omega"][-1] - omega_creep) <= d_omega, f"ω(20 s) {result['omega'][-1]}, ω_creep {omega_creep} ± {d_omega}"
     # The pressure difference that holds the load: D_R·ΔP = T_L + B·ω.
     dp = result["p1"][-1] - result["p2"][-1]
-    assert dp * p["D_R"] == pytest.approx(load_torque + p["B"] * omega_creep, rel=0.02)
+    assert abs(dp * p["D_R"] - (load_torque + p["B"] * omega_creep)) <= d_torque, (
+        f"D_R·ΔP = {dp * p['D_R']}, T_L + B·ω_creep = {load_torque + p['B'] * omega_creep} ± {d_torque}")
     # Still far from the end stops: nothing but leakage moved it.
     assert abs(result["theta"][-1] - p["theta0"]) < start_value(plant_fmu, "theta_max")
 
