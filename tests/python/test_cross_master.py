@@ -247,7 +247,7 @@ def test_claims_a_and_b_hold_in_s1_with_the_delayed_timing(ssp_path, tmp_path):
 
 
 def test_zero_delay_timing_oscillates_under_a_jacobi_master_and_tracks_under_ours(ssp_path, tmp_path):
-    """The documented limit (README, Known limits): with `timing` = 1 (zero delay) the command at
+    """The documented limit (docs/limits.md): with `timing` = 1 (zero delay) the command at
     t_k depends on θ_meas(t_k), so the master's order matters. A Jacobi master (fmpy's FMU2Slave
     reading every output before setting any input, as simulate_ssp and libcosim do) pairs u_k
     with y_k−1 and the EHGO laws oscillate at the pump limit; the Gauss-Seidel order the

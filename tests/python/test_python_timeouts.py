@@ -1,5 +1,5 @@
 """Every test of tests/python runs under pytest-timeout: the configured default limit is the
-300 s the README states and uses the thread method, and a test that hangs past its limit fails
+300 s that docs/verification.md states and uses the thread method, and a test that hangs past its limit fails
 with every thread's stack printed, instead of the suite waiting forever. Every child process a
 test waits on has a limit of its own (`timeout=`), so that a hung child fails its test and is
 killed, instead of pytest-timeout ending the session with the child left running."""
@@ -21,7 +21,7 @@ INI = REPO_ROOT / "tests" / "python" / "pytest.ini"
 
 def test_a_default_timeout_with_stack_dumps_is_configured(pytestconfig):
     assert pytestconfig.inipath == INI, f"pytest read {pytestconfig.inipath}, not {INI}"
-    assert float(pytestconfig.getini("timeout")) == 300, "the README states 300 s per test"
+    assert float(pytestconfig.getini("timeout")) == 300, "docs/verification.md states 300 s per test"
     assert pytestconfig.getini("timeout_method") == "thread"
     # and it is in force for this run (not overridden to 0 on the command line)
     assert float(pytestconfig.getoption("timeout") or pytestconfig.getini("timeout")) > 0
