@@ -170,11 +170,38 @@ fn paper_runs_every_controller_in_parallel_like_single_runs() {
             );
         }
     }
+    // Each claim's verdict, exactly: (a)-(c) are judged on S1 and E1 and hold there; (d) and (e)
+    // need S2 and S3, which this run leaves out (every claim on the whole study:
+    // tests/paper_study.rs). Was: any verdict, "does not hold" included.
     let report = std::fs::read_to_string(dir.path().join("out/report.md")).unwrap();
-    for claim in ["a", "b", "c", "d", "e"] {
-        assert!(
-            report.contains(&format!("**Claim ({claim}): ")),
-            "claim ({claim}) in the report"
+    for (claim, verdict) in [
+        ("a", "holds"),
+        ("b", "holds"),
+        ("c", "holds"),
+        ("d", "not evaluated"),
+        ("e", "not evaluated"),
+    ] {
+        let line = format!("**Claim ({claim}): {verdict}**");
+        assert!(report.contains(&line), "{line} in the report:\n{report}");
+        assert_eq!(
+            json["claims"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|c| c["id"] == claim)
+                .count(),
+            1
+        );
+        let c = json["claims"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["id"] == claim)
+            .unwrap();
+        assert_eq!(
+            c["verdict"],
+            verdict.replace(' ', "_"),
+            "claim ({claim}) in metrics.json"
         );
     }
     // Each run's sanity metrics use the limits it ran with: PID saturates at the lowered
