@@ -105,9 +105,9 @@ fn json_of(out: &Path) -> serde_json::Value {
 /// Every claim (a)–(e) holds on the real study, in every scenario its rule names, with nothing
 /// missing; so does every order-of-magnitude check; and `metrics.json` and `report.md` say so.
 ///
-/// Seen failing: with the EHGO disturbance estimate ζ̂4 left out of the HOSMC + EHGO law for
-/// t > 10 s, claim (a) did not hold in S3 and E2 (and (c) nowhere), which no other test caught:
-/// the CLI test accepted any verdict and the S1 checks look at S1 only.
+/// Seen failing: with the experiment gain set's observer bandwidth α0 halved (70 → 35 in
+/// `scenarios/gains/experiment.ssv`), claim (a) did not hold in E1, E1x, E2 and E2x (factor 0.97
+/// in E1), which the S1-only checks cannot see.
 #[test]
 fn every_claim_holds_on_the_real_study() {
     let out = fmi2_study();
@@ -167,6 +167,8 @@ fn every_claim_holds_on_the_real_study() {
 /// (7.0×)" while the EHGO-based laws "stay within 1%"; the S2/S1 error ratio 4.6 of the proposed
 /// law.
 ///
+/// Seen failing on the README as it was: it said 12.5–19.5× for (b), the study gives 12.56–19.44×
+/// (now printed as 12.6–19.4×).
 #[test]
 fn the_readmes_claim_figures_are_the_studys() {
     let out = fmi2_study();
@@ -280,9 +282,9 @@ fn s1_figures(m: &ehra_study::RunMetrics) -> [f64; 3] {
 /// rounding: every printed digit is significant. (The controller is a sampled, fixed-step law, so
 /// the solver is the only source of numerical error in a figure.)
 ///
-/// Seen failing: with the SMC switching gain k_smc raised by 2 % (15.7 → 15.5 mrad), and with the
-/// HOSMC + EHGO TV(u) summed over t ≥ 1.99 s (886 → 887), both inside the [10, 100) mrad and
-/// half-decade ranges of the order-of-magnitude checks.
+/// Seen failing: with S1's switching gain η raised by 2 % (`eta = 1020.0` in `scenarios/S1.toml`):
+/// SMC's RMS e 15.04 mrad against the README's 15.7, inside the [10, 100) mrad and half-decade
+/// ranges of the order-of-magnitude checks. The solver's share measured here is ~1e-9 mrad.
 #[test]
 fn the_readmes_s1_table_is_the_studys() {
     let out = fmi2_study();
@@ -370,8 +372,9 @@ fn files(dir: &Path, exts: &[&str]) -> Vec<PathBuf> {
 /// `harness paper --system target/fmu/fmi3/ehra_closed_loop.ssp` gives the FMI 2.0 study byte for
 /// byte: all 28 CSVs, `metrics.json` and `report.md`.
 ///
-/// Seen failing: with the FMI 3.0 slave passing `controller = 1` (PID) as 2 (SMC), which the
-/// one-law test of harness/tests/fmi3_slave.rs (HOSMC + EHGO only) let through.
+/// Seen failing: with the harness's FMI 3.0 `set_integers` passing 3 as 4 (SMC + EHGO run as
+/// HOSMC + EHGO): `E1/smc_ehgo.csv` differs; the one-law test of harness/tests/fmi3_slave.rs
+/// (HOSMC + EHGO, code 4) cannot see it.
 #[test]
 fn the_fmi3_study_is_the_fmi2_study_byte_for_byte() {
     let fmi2 = fmi2_study();
