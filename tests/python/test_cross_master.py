@@ -212,17 +212,37 @@ def metrics(run):
     return math.sqrt(np.mean(e**2)), float(np.sum(np.abs(np.diff(u))) / (t[-1] - t[0]))
 
 
-def test_claims_a_and_b_hold_in_s1_with_the_delayed_timing(ssp_path, tmp_path):
-    """The rules of study/src/claims.rs (CLAIM_A_FACTOR = 3, CLAIM_B_FACTOR = 10) on S1 run with
-    the shipped .ssp's timing: (a) both EHGO-based laws are at least 3x more accurate than PID and
-    than SMC; (b) HOSMC + EHGO has at least 10x less TV(u) than SMC + EHGO."""
-    scenario_copy("S1", tmp_path)  # the .ssp under test
+# The factors the documentation quotes for the delayed timing (README.md, docs/using-the-fmus.md)
+# as printed (one decimal): claim (a)'s min(RMS pid, RMS smc) / max(RMS smc_ehgo, RMS hosmc_ehgo)
+# and claim (b)'s TV(u) smc_ehgo / TV(u) hosmc_ehgo, in each scenario it names.
+DELAYED_FACTORS = {"S1": (3.3, 10.2), "S3": (13.0, 11.0), "E1": (3.2, 18.3)}
+
+
+@pytest.mark.parametrize("scenario_id", sorted(DELAYED_FACTORS))
+def test_claims_a_and_b_hold_with_the_delayed_timing(scenario_id, ssp_path, tmp_path):
+    """The rules of study/src/claims.rs (CLAIM_A_FACTOR = 3, CLAIM_B_FACTOR = 10) on S1, S3 and E1
+    run with the shipped .ssp's timing: (a) both EHGO-based laws are at least 3x more accurate than
+    PID and than SMC; (b) HOSMC + EHGO has at least 10x less TV(u) than SMC + EHGO. Both factors
+    also equal the documented ones to the one decimal printed (within half a unit of it: the
+    solver's own error moves these metrics by less than 1e-3 of a unit, as the S1 table's test in
+    study/tests/paper_study.rs measures).
+
+    Seen failing (in E1 only, which the S1-only test this replaces could not see) with E1's payload
+    set to 100 N in scenarios/E1.toml: (a) 4.33x against the documented 3.2x."""
+    scenario_copy(scenario_id, tmp_path)  # the .ssp under test
     m = {}
     for law, code in LAWS.items():
-        run = harness_run(tmp_path / "S1.toml", tmp_path / f"{law}.csv", f"controller.controller={code}", *DELAYED)
+        run = harness_run(tmp_path / f"{scenario_id}.toml", tmp_path / f"{law}.csv",
+                          f"controller.controller={code}", *DELAYED)
         m[law] = metrics(run)
-        print(f"S1 delayed {law}: RMS e {1e3 * m[law][0]:.2f} mrad, TV(u) {m[law][1]:.0f} rad/s per s")
+        print(f"{scenario_id} delayed {law}: RMS e {1e3 * m[law][0]:.2f} mrad, TV(u) {m[law][1]:.0f} rad/s per s")
     worst_ehgo = max(m["smc_ehgo"][0], m["hosmc_ehgo"][0])
     best_other = min(m["pid"][0], m["smc"][0])
-    assert best_other >= 3.0 * worst_ehgo, f"(a): {best_other:.4g} vs {worst_ehgo:.4g}"
-    assert m["smc_ehgo"][1] >= 10.0 * m["hosmc_ehgo"][1], f"(b): {m['smc_ehgo'][1]:.0f} vs {m['hosmc_ehgo'][1]:.0f}"
+    factor_a = best_other / worst_ehgo
+    factor_b = m["smc_ehgo"][1] / m["hosmc_ehgo"][1]
+    print(f"{scenario_id} delayed: (a) {factor_a:.3f}x, (b) {factor_b:.3f}x")
+    assert factor_a >= 3.0, f"(a) in {scenario_id}: {best_other:.4g} vs {worst_ehgo:.4g}"
+    assert factor_b >= 10.0, f"(b) in {scenario_id}: {m['smc_ehgo'][1]:.0f} vs {m['hosmc_ehgo'][1]:.0f}"
+    readme_a, readme_b = DELAYED_FACTORS[scenario_id]
+    assert abs(factor_a - readme_a) <= 0.05, f"(a) in {scenario_id}: {factor_a:.3f}x, README says {readme_a}x"
+    assert abs(factor_b - readme_b) <= 0.05, f"(b) in {scenario_id}: {factor_b:.3f}x, README says {readme_b}x"
