@@ -32,6 +32,8 @@ pub use model_description;
 use model_description::ModelInfo;
 
 pub mod adapter;
+pub mod instance;
+pub mod logger;
 pub mod table;
 pub use table::VrLookup;
 pub mod variables;

@@ -21,7 +21,7 @@ use fmi2_sys::*;
 use fmi_ffi::{fmu_state, slice, slice_mut, string};
 
 use crate::instance::Instance;
-use crate::logging::Logger;
+
 use crate::model::{ContinuousModel, Jacobian, Model};
 
 /// Runs `body` on the instance behind `c`, catching panics ([`fmi_ffi::with_instance`]).
@@ -64,7 +64,7 @@ pub unsafe fn instantiate<M: Model>(
         let callbacks = unsafe { *functions };
         // SAFETY: NULL or a NUL-terminated string (FMI contract).
         let name = unsafe { string(instance_name) };
-        let logger = Logger::new(
+        let logger = crate::logging::logger(
             callbacks.logger,
             callbacks.component_environment,
             name.unwrap_or("?"),
@@ -107,7 +107,7 @@ pub unsafe fn instantiate<M: Model>(
             }
             Err(message) => {
                 // The logger was moved into the failed constructor; report through a fresh one.
-                Logger::new(
+                crate::logging::logger(
                     callbacks.logger,
                     callbacks.component_environment,
                     name,

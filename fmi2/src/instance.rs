@@ -7,53 +7,71 @@
 //! pointer), folds the result into an `fmi2Status`, logs the reason of any failure, and moves the
 //! instance to the error (or fatal) state when the standard says so.
 
-use std::ffi::CString;
+use std::ops::{Deref, DerefMut};
 
-use fmi_model::adapter::{self, StatusCodes};
+use fmi_model::adapter::StatusCodes;
+use fmi_model::instance::{Core, Version, fold};
 use fmi2_sys::*;
-use model_description::{BaseType, Causality, ScalarVariable};
+use model_description::{BaseType, ScalarVariable, VarType};
 
 use crate::lifecycle::{Interface, LifecycleState, StateMask, allowed};
-use crate::logging::{Logger, category_of};
-use crate::lookup::VrLookup;
-use crate::model::{Log, Model, ModelError, Severity, StepOutcome};
-use fmi_model::table::{CheckedValue, SetPhase, check_settable};
+use crate::logging::{Callback, Logger};
+use crate::model::{Log, Model, Severity, StepOutcome};
+use fmi_model::table::CheckedValue;
 
 /// First field of every instance, so that a pointer that is not ours is (usually) refused.
 pub const INSTANCE_TAG: u64 = 0x4548_5241_464d_5532; // "2UMFARHE"
 
-/// Relative tolerance when comparing a communication point with the end of the previous step:
-/// masters compute `t0 + k·h` or accumulate `t += h`, which differ by rounding only.
-const TIME_TOLERANCE: f64 = 1e-9;
+/// FMI 2.0 for the version-neutral core: its status, states, logger and names.
+#[derive(Debug)]
+pub enum Fmi2 {}
+
+impl Version for Fmi2 {
+    type Status = fmi2Status;
+    type State = LifecycleState;
+    type Emitter = Callback;
+    const STATUS: StatusCodes<fmi2Status> = STATUS;
+    const INSTANTIATED: LifecycleState = LifecycleState::Instantiated;
+    const INITIALIZATION_MODE: LifecycleState = LifecycleState::InitializationMode;
+    const STEP_MODE: LifecycleState = LifecycleState::StepComplete;
+    const EVENT_MODE: LifecycleState = LifecycleState::EventMode;
+    const CONTINUOUS_TIME_MODE: LifecycleState = LifecycleState::ContinuousTimeMode;
+    const TERMINATED: LifecycleState = LifecycleState::Terminated;
+    const ERROR: LifecycleState = LifecycleState::Error;
+    const FATAL: LifecycleState = LifecycleState::Fatal;
+    fn describe(state: LifecycleState) -> String {
+        format!("state '{}'", fmi_model::instance::States::name(state))
+    }
+    fn type_name(v: &ScalarVariable) -> String {
+        format!("{:?}", v.base_type())
+    }
+    const REAL: &'static str = "Real";
+    const NX_ARG: &'static str = "nx";
+    const NZ_ARG: &'static str = "ni";
+    const X_ARG: &'static str = "x";
+}
 
 pub struct Instance<M: Model> {
     pub(crate) tag: u64,
-    pub(crate) logger: Logger,
-    /// The interface `fmi2Instantiate` asked for; fixed for the instance's life (reset keeps it).
-    pub(crate) interface: Interface,
+    /// What both versions keep alike (state, times, logger, model).
+    pub(crate) core: Core<Fmi2, M>,
     pub(crate) guid: &'static str,
-    pub(crate) state: LifecycleState,
-    pub(crate) time: f64,
-    pub(crate) start_time: f64,
-    pub(crate) stop_time: Option<f64>,
     /// `fmi2SetupExperiment`'s tolerance, passed on at `fmi2EnterInitializationMode`.
     tolerance: Option<f64>,
-    /// The model asked to end the simulation (`fmi2Terminated`).
-    pub(crate) terminated: bool,
     pub(crate) last_successful_time: f64,
-    pub(crate) lookup: VrLookup,
-    /// Number of continuous states and of event indicators the table declares (Model Exchange).
-    pub(crate) nx: usize,
-    /// The value references of the continuous states, in state order (the knowns a directional
-    /// derivative may name besides the inputs).
-    pub(crate) state_vrs: Vec<u32>,
-    pub(crate) nz: usize,
-    /// Strings returned by the last `fmi2GetString`, alive until the next call (FMI 2.0 §2.1.7).
-    returned_strings: Vec<CString>,
-    pub(crate) model: M,
 }
 
-type Outcome = Result<fmi2Status, fmi2Status>;
+impl<M: Model> Deref for Instance<M> {
+    type Target = Core<Fmi2, M>;
+    fn deref(&self) -> &Core<Fmi2, M> {
+        &self.core
+    }
+}
+impl<M: Model> DerefMut for Instance<M> {
+    fn deref_mut(&mut self) -> &mut Core<Fmi2, M> {
+        &mut self.core
+    }
+}
 
 /// This version's status values, for the version-neutral folding in `fmi_model::adapter`.
 pub(crate) const STATUS: StatusCodes<fmi2Status> = StatusCodes {
@@ -77,6 +95,10 @@ impl<M: Model> fmi_ffi::Guarded for Instance<M> {
     fn internal_error(&mut self, message: &str) -> fmi2Status {
         self.fail(fmi2Error, message)
     }
+}
+
+fn any_type(_: &VarType) -> bool {
+    true
 }
 
 impl<M: Model> Instance<M> {
@@ -119,179 +141,28 @@ impl<M: Model> Instance<M> {
                  and the binary come from different builds"
             ));
         }
-        let model = fresh_model::<M>()?;
         Ok(Self {
             tag: INSTANCE_TAG,
-            logger,
-            interface,
+            // The FMI 3.0-only event-indicator variables are not FMI 2.0 variables.
+            core: Core::new(logger, interface, |v| !v.event_indicator)?,
             guid,
-            state: LifecycleState::Instantiated,
-            time: 0.0,
-            start_time: 0.0,
-            stop_time: None,
             tolerance: None,
-            terminated: false,
             last_successful_time: 0.0,
-            lookup: VrLookup::new(M::info(), |v| !v.event_indicator),
-            nx: crate::model_exchange::number_of_states::<M>(),
-            state_vrs: M::info()
-                .variables
-                .iter()
-                .filter_map(|v| v.derivative_of)
-                .collect(),
-            nz: crate::model_exchange::number_of_event_indicators::<M>(),
-            returned_strings: Vec::new(),
-            model,
         })
-    }
-
-    pub fn state(&self) -> LifecycleState {
-        self.state
-    }
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-    pub fn interface(&self) -> Interface {
-        self.interface
-    }
-
-    // ---------------------------------------------------------------- helpers
-
-    /// The state-table check every function starts with.
-    pub(crate) fn enter(&mut self, function: &str, mask: StateMask) -> Result<(), fmi2Status> {
-        if mask.allows(self.state) {
-            return Ok(());
-        }
-        let message = adapter::illegal_call_sequence(function, &format!("state '{}'", self.state.name()));
-        Err(self.fail(fmi2Error, &message))
-    }
-
-    /// A function of one interface only, called on an instance of the other: `fmi2Error`, the
-    /// message naming the call and both interfaces.
-    pub(crate) fn require(&mut self, function: &str, interface: Interface) -> Result<(), fmi2Status> {
-        if self.interface == interface {
-            return Ok(());
-        }
-        let message = adapter::wrong_interface(function, interface.name(), self.interface.name());
-        Err(self.fail(fmi2Error, &message))
-    }
-
-    /// A NULL array or pointer argument of `function` (`n` is its length).
-    pub fn null_argument(&mut self, function: &str, what: &str, n: usize) -> fmi2Status {
-        self.fail(fmi2Error, &adapter::null_argument(function, what, n))
-    }
-
-    /// Logs `message` with `status` and applies the state change the standard implies.
-    pub fn fail(&mut self, status: fmi2Status, message: &str) -> fmi2Status {
-        self.logger.log(status, category_of(status), message);
-        match status {
-            fmi2Error if self.state != LifecycleState::Fatal => self.state = LifecycleState::Error,
-            fmi2Fatal => self.state = LifecycleState::Fatal,
-            _ => {}
-        }
-        status
-    }
-
-    pub(crate) fn model_failure(&mut self, function: &str, error: ModelError) -> fmi2Status {
-        let status = STATUS.of_severity(error.severity);
-        self.fail(status, &format!("{function}: {}", error.message))
-    }
-
-    /// Forwards the model's messages; the status is Warning if any was a warning.
-    pub(crate) fn flush(&self, log: Log) -> fmi2Status {
-        STATUS.flush(log, |status, category, message| {
-            self.logger.log(status, category, message)
-        })
-    }
-
-    fn trace(&self, message: impl FnOnce() -> String) {
-        if self.logger.logs_all() {
-            self.logger.log(fmi2OK, "logAll", &message());
-        }
-    }
-
-    pub(crate) fn variable(
-        &mut self,
-        function: &str,
-        vr: u32,
-        base: BaseType,
-    ) -> Result<&'static ScalarVariable, fmi2Status> {
-        match self.lookup.find(vr, base) {
-            Some(v) => Ok(v),
-            None => {
-                let wanted = format!("{base:?}");
-                let message = adapter::no_such_variable(&self.lookup, function, vr, &wanted, |v| {
-                    format!("{:?}", v.base_type())
-                });
-                Err(self.fail(fmi2Error, &message))
-            }
-        }
-    }
-
-    /// The current state as far as setting a variable goes (`fmi_model::table::SetPhase`).
-    fn set_phase(&self) -> SetPhase {
-        match self.state {
-            LifecycleState::Instantiated => SetPhase::Instantiated,
-            LifecycleState::InitializationMode => SetPhase::Initialization,
-            LifecycleState::ContinuousTimeMode => SetPhase::ContinuousTime,
-            _ => SetPhase::Initialised,
-        }
-    }
-
-    /// May this variable be set in the current state? (the one rule of `fmi_model::table`)
-    fn check_settable(&mut self, function: &str, var: &ScalarVariable) -> Result<(), fmi2Status> {
-        check_settable(function, var, self.set_phase()).map_err(|message| self.fail(fmi2Error, &message))
-    }
-
-    fn finish(&self, outcome: Outcome) -> fmi2Status {
-        match outcome {
-            Ok(s) | Err(s) => s,
-        }
     }
 
     // ---------------------------------------------------------------- common API
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> fmi2Status {
-        if let Err(s) = self.enter("fmi2SetDebugLogging", allowed::SET_DEBUG_LOGGING) {
-            return s;
-        }
-        let unknown = self.logger.set_debug_logging(on, categories);
-        if unknown.is_empty() {
-            return fmi2OK;
-        }
-        self.logger.log(
-            fmi2Warning,
-            "logStatusWarning",
-            &format!(
-                "fmi2SetDebugLogging: unknown log categories ignored: {}",
-                unknown.join(", ")
-            ),
-        );
-        fmi2Warning
+        self.core
+            .set_debug_logging("fmi2SetDebugLogging", allowed::SET_DEBUG_LOGGING, on, categories)
     }
 
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> fmi2Status {
+        const F: &str = "fmi2SetupExperiment";
         let outcome = (|| {
-            self.enter("fmi2SetupExperiment", allowed::SETUP_EXPERIMENT)?;
-            if !start.is_finite() {
-                return Err(self.fail(
-                    fmi2Error,
-                    &format!("fmi2SetupExperiment: startTime {start} is not finite"),
-                ));
-            }
-            if let Some(stop) = stop
-                && !(stop.is_finite() && stop >= start)
-            {
-                let m =
-                    format!("fmi2SetupExperiment: stopTime {stop} must be finite and >= startTime {start}");
-                return Err(self.fail(fmi2Error, &m));
-            }
-            if let Some(tol) = tolerance
-                && !(tol.is_finite() && tol > 0.0)
-            {
-                let m = format!("fmi2SetupExperiment: tolerance {tol} must be a positive number");
-                return Err(self.fail(fmi2Error, &m));
-            }
+            self.enter(F, allowed::SETUP_EXPERIMENT)?;
+            self.check_experiment(F, tolerance, start, stop)?;
             self.start_time = start;
             self.tolerance = tolerance;
             self.time = start;
@@ -299,7 +170,7 @@ impl<M: Model> Instance<M> {
             self.stop_time = stop;
             Ok(fmi2OK)
         })();
-        self.finish(outcome)
+        fold(outcome)
     }
 
     pub fn enter_initialization_mode(&mut self) -> fmi2Status {
@@ -307,80 +178,33 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.enter(F, allowed::ENTER_INITIALIZATION_MODE) {
             return s;
         }
-        if let Err(e) = self
-            .model
-            .enter_initialization(self.start_time, self.stop_time, self.tolerance)
-        {
+        let (start, stop, tolerance) = (self.start_time, self.stop_time, self.tolerance);
+        if let Err(e) = self.model.enter_initialization(start, stop, tolerance) {
             return self.model_failure(F, e);
         }
         self.state = LifecycleState::InitializationMode;
-        self.logger
-            .log(fmi2OK, "logEvents", "entered initialization mode");
+        self.event("entered initialization mode");
         fmi2OK
     }
 
+    /// FMI 2.0 §3.2.3: a Model Exchange instance leaves initialisation in event mode.
     pub fn exit_initialization_mode(&mut self) -> fmi2Status {
-        if let Err(s) = self.enter("fmi2ExitInitializationMode", allowed::EXIT_INITIALIZATION_MODE) {
-            return s;
-        }
-        if let Err(reason) = self.check_ranges() {
-            return self.fail(fmi2Error, &format!("fmi2ExitInitializationMode: {reason}"));
-        }
-        let mut log = Log::default();
-        match self.model.exit_initialization(&mut log) {
-            Ok(()) => {
-                let status = self.flush(log);
-                self.state = match self.interface {
-                    Interface::CoSimulation => LifecycleState::StepComplete,
-                    // FMI 2.0 §3.2.3: initialisation ends in event mode.
-                    Interface::ModelExchange => LifecycleState::EventMode,
-                };
-                self.logger
-                    .log(fmi2OK, "logEvents", &format!("initialised at t = {}", self.time));
-                status
-            }
-            Err(e) => {
-                self.flush(log);
-                self.model_failure("fmi2ExitInitializationMode", e)
-            }
-        }
-    }
-
-    /// Every parameter and input that declares a `min`/`max` in the table, within it.
-    fn check_ranges(&self) -> Result<(), String> {
-        fmi_model::table::check_ranges(&self.model)
+        self.core
+            .exit_initialization_mode("fmi2ExitInitializationMode", allowed::EXIT_INITIALIZATION_MODE)
     }
 
     pub fn terminate(&mut self) -> fmi2Status {
-        if let Err(s) = self.enter("fmi2Terminate", allowed::TERMINATE) {
-            return s;
-        }
-        self.state = LifecycleState::Terminated;
-        self.logger
-            .log(fmi2OK, "logEvents", &format!("terminated at t = {}", self.time));
-        fmi2OK
+        self.core.terminate("fmi2Terminate", allowed::TERMINATE)
     }
 
     pub fn reset(&mut self) -> fmi2Status {
-        if let Err(s) = self.enter("fmi2Reset", allowed::RESET) {
-            return s;
-        }
-        match fresh_model::<M>() {
-            Ok(model) => {
-                self.model = model;
-                self.state = LifecycleState::Instantiated;
-                self.time = 0.0;
-                self.start_time = 0.0;
-                self.stop_time = None;
+        match self.core.reset("fmi2Reset", allowed::RESET) {
+            Ok(()) => {
                 self.tolerance = None;
-                self.terminated = false;
                 self.last_successful_time = 0.0;
-                self.returned_strings.clear();
-                self.logger
-                    .log(fmi2OK, "logEvents", "reset to the just-instantiated state");
                 fmi2OK
             }
-            Err(message) => self.fail(fmi2Fatal, &format!("fmi2Reset: {message}")),
+            Err(s) => s,
         }
     }
 
@@ -412,22 +236,7 @@ impl<M: Model> Instance<M> {
     /// `fmi2GetString`: the returned pointers stay valid until the next `fmi2GetString` call,
     /// or until the instance is freed.
     pub fn get_string(&mut self, vrs: &[u32], values: &mut [fmi2String]) -> fmi2Status {
-        let mut strings = vec![String::new(); vrs.len()];
-        let status = self.get_with(
-            "fmi2GetString",
-            BaseType::String,
-            vrs,
-            &mut strings,
-            M::get_string,
-        );
-        if status == fmi2OK {
-            let strings: Vec<CString> = strings.iter().map(|s| crate::logging::to_cstring(s)).collect();
-            for (slot, s) in values.iter_mut().zip(&strings) {
-                *slot = s.as_ptr();
-            }
-            self.returned_strings = strings;
-        }
-        status
+        self.core.get_string("fmi2GetString", allowed::GET, vrs, values)
     }
 
     /// One `fmi2Get*`: the state check, every value reference against the table, then one call
@@ -438,23 +247,14 @@ impl<M: Model> Instance<M> {
         base: BaseType,
         vrs: &[u32],
         values: &mut [T],
-        get: impl Fn(&M, &[u32], &mut [T]) -> Result<(), ModelError>,
+        get: impl Fn(&M, &[u32], &mut [T]) -> crate::model::ModelResult,
     ) -> fmi2Status {
-        if let Err(s) = self.enter(function, allowed::GET) {
+        let wanted = format!("{base:?}");
+        let core = &mut self.core;
+        if let Err(s) = core.check_get(function, allowed::GET, vrs, values.len(), base, &wanted, any_type) {
             return s;
         }
-        for &vr in vrs {
-            if let Err(s) = self.variable(function, vr, base) {
-                return s;
-            }
-        }
-        if vrs.is_empty() {
-            return fmi2OK;
-        }
-        match get(&self.model, vrs, values) {
-            Ok(()) => fmi2OK,
-            Err(e) => self.model_failure(function, e),
-        }
+        core.call_get(function, vrs, values, get)
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
@@ -500,10 +300,7 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// One `fmi2Set*`: the state check, then for every value reference its variable, whether it
-    /// may be set now and whether the value passes the table's checks ([`CheckedValue`]); only then one
-    /// call of the model for the whole slice, so that a refused value sets nothing.
-    #[allow(clippy::too_many_arguments)]
+    /// One `fmi2Set*` (`fmi_model::instance::Core::set_with`: a refused value sets nothing).
     fn set_with<T: CheckedValue>(
         &mut self,
         function: &str,
@@ -511,58 +308,21 @@ impl<M: Model> Instance<M> {
         base: BaseType,
         vrs: &[u32],
         values: &[T],
-        set: impl Fn(&mut M, &[u32], &[T]) -> Result<(), ModelError>,
+        set: impl Fn(&mut M, &[u32], &[T]) -> crate::model::ModelResult,
     ) -> fmi2Status {
-        if let Err(s) = self.enter(function, mask) {
-            return s;
-        }
-        for (&vr, value) in vrs.iter().zip(values) {
-            let var = match self.variable(function, vr, base) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            if let Err(s) = self.check_settable(function, var) {
-                return s;
-            }
-            if let Err(reason) = value.check(var, self.set_phase()) {
-                return self.fail(fmi2Error, &format!("{function}: {reason}"));
-            }
-            self.trace(|| format!("{function}: {} = {value:?}", var.name));
-        }
-        if vrs.is_empty() {
-            return fmi2OK;
-        }
-        match set(&mut self.model, vrs, values) {
-            Ok(()) => fmi2OK,
-            Err(e) => self.model_failure(function, e),
-        }
+        let wanted = format!("{base:?}");
+        self.core
+            .set_with(function, mask, base, &wanted, any_type, vrs, values, set)
     }
 
     // ---------------------------------------------------------------- stepping
 
     pub fn do_step(&mut self, t: f64, h: f64) -> fmi2Status {
+        const F: &str = "fmi2DoStep";
         let outcome = (|| {
-            self.require("fmi2DoStep", Interface::CoSimulation)?;
-            self.enter("fmi2DoStep", allowed::DO_STEP)?;
-            if !(h.is_finite() && h > 0.0) {
-                let m = format!("fmi2DoStep: communicationStepSize {h} must be a positive finite number");
-                return Err(self.fail(fmi2Error, &m));
-            }
-            let tolerance = TIME_TOLERANCE * self.time.abs().max(h).max(1.0);
-            if !t.is_finite() || (t - self.time).abs() > tolerance {
-                let m = format!(
-                    "fmi2DoStep: currentCommunicationPoint {t} does not match the end of the previous step {} \
-                     (FMU state not restored?)",
-                    self.time
-                );
-                return Err(self.fail(fmi2Error, &m));
-            }
-            if let Some(stop) = self.stop_time
-                && t + h > stop + tolerance
-            {
-                let m = format!("fmi2DoStep: step to {} goes beyond the stopTime {stop}", t + h);
-                return Err(self.fail(fmi2Error, &m));
-            }
+            self.require(F, Interface::CoSimulation)?;
+            self.enter(F, allowed::DO_STEP)?;
+            self.check_step(F, t, h)?;
             let mut log = Log::default();
             let result = self.model.do_step(t, h, &mut log);
             let status = self.flush(log);
@@ -573,7 +333,7 @@ impl<M: Model> Instance<M> {
                         self.state = LifecycleState::StepFailed;
                         self.last_successful_time = t;
                     }
-                    return Err(self.model_failure("fmi2DoStep", e));
+                    return Err(self.model_failure(F, e));
                 }
             };
             if !outcome.is_complete() {
@@ -581,10 +341,10 @@ impl<M: Model> Instance<M> {
             }
             self.time = t + h;
             self.last_successful_time = self.time;
-            self.check_outputs_finite()?;
+            self.check_outputs_finite(F)?;
             Ok(status)
         })();
-        self.finish(outcome)
+        fold(outcome)
     }
 
     /// FMI 2.0 has no early return: a step that ended before `t + h` (or asks to terminate) is
@@ -592,12 +352,8 @@ impl<M: Model> Instance<M> {
     /// `fmi2Terminated` (FMI 2.0.1 §4.2.3).
     fn step_ended_early(&mut self, t: f64, h: f64, outcome: StepOutcome) -> fmi2Status {
         let reached = outcome.last_successful_time;
-        if !(reached.is_finite() && reached >= t && reached <= t + h) {
-            let m = format!(
-                "fmi2DoStep: the model reports reaching t = {reached}, outside the step [{t}, {}]",
-                t + h
-            );
-            return self.fail(fmi2Error, &m);
+        if let Err(s) = self.check_reached("fmi2DoStep", t, h, reached) {
+            return s;
         }
         self.state = LifecycleState::StepFailed;
         self.time = reached;
@@ -612,26 +368,6 @@ impl<M: Model> Instance<M> {
             fmi2Discard,
             &format!("fmi2DoStep: {why} at t = {reached} (step [{t}, {}])", t + h),
         )
-    }
-
-    /// A step never returns OK with non-finite outputs: that would propagate silently into the master.
-    fn check_outputs_finite(&mut self) -> Result<(), fmi2Status> {
-        for var in M::info().variables {
-            if var.causality != Causality::Output || var.base_type() != BaseType::Real {
-                continue;
-            }
-            let mut v = [0.0];
-            match self.model.get_float64(&[var.value_reference], &mut v) {
-                Ok(()) if v[0].is_finite() => {}
-                Ok(()) => {
-                    let v = v[0];
-                    let m = format!("fmi2DoStep: output '{}' is {v} at t = {}", var.name, self.time);
-                    return Err(self.fail(fmi2Error, &m));
-                }
-                Err(e) => return Err(self.model_failure("fmi2DoStep", e)),
-            }
-        }
-        Ok(())
     }
 
     /// `fmi2CancelStep`: our steps are synchronous, so the state table never allows it.
@@ -737,18 +473,7 @@ impl<M: Model> Instance<M> {
         mask: StateMask,
         why: &str,
     ) -> fmi2Status {
-        if let Some(interface) = interface
-            && let Err(s) = self.require(function, interface)
-        {
-            return s;
-        }
-        if let Err(s) = self.enter(function, mask) {
-            return s;
-        }
-        self.fail(
-            fmi2Error,
-            &format!("{function}: not supported by this FMU ({why})"),
-        )
+        self.core.unsupported(function, interface, mask, why)
     }
 }
 
@@ -758,9 +483,4 @@ pub enum StatusValue {
     Status(fmi2Status),
     Real(f64),
     Boolean(bool),
-}
-
-/// A new model with every parameter and input at the table's start value.
-fn fresh_model<M: Model>() -> Result<M, String> {
-    fmi_model::table::fresh_model::<M>()
 }

@@ -20,7 +20,6 @@ pub mod fmu_state;
 pub mod instance;
 pub mod lifecycle;
 pub mod logging;
-mod lookup;
 mod model;
 pub mod model_exchange;
 

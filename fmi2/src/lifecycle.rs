@@ -4,21 +4,7 @@
 //! event or continuous-time mode, a Model Exchange instance never in step complete or step failed,
 //! so a function of both interfaces has one mask, the union of its two columns of states.
 
-/// The interface an instance was created for (`fmi2Instantiate`'s `fmuType`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum Interface {
-    CoSimulation,
-    ModelExchange,
-}
-
-impl Interface {
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::CoSimulation => "Co-Simulation",
-            Self::ModelExchange => "Model Exchange",
-        }
-    }
-}
+pub use fmi_model::instance::Interface;
 
 /// State of one instance. `StepInProgress` and `StepCanceled` never occur: our `fmi2DoStep`
 /// is synchronous, so `fmi2CancelStep` is always an illegal call.
@@ -37,12 +23,12 @@ pub enum LifecycleState {
     ContinuousTimeMode,
 }
 
-impl LifecycleState {
-    const fn bit(self) -> u16 {
-        1 << (self as u16)
+impl fmi_model::instance::States for LifecycleState {
+    fn index(self) -> u16 {
+        self as u16
     }
 
-    pub const fn name(self) -> &'static str {
+    fn name(self) -> &'static str {
         match self {
             Self::Instantiated => "instantiated",
             Self::InitializationMode => "initialization mode",
@@ -58,24 +44,7 @@ impl LifecycleState {
 }
 
 /// A set of states in which a function may be called.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct StateMask(u16);
-
-impl StateMask {
-    const fn of(states: &[LifecycleState]) -> Self {
-        let mut bits = 0;
-        let mut i = 0;
-        while i < states.len() {
-            bits |= states[i].bit();
-            i += 1;
-        }
-        Self(bits)
-    }
-
-    pub const fn allows(self, state: LifecycleState) -> bool {
-        self.0 & state.bit() != 0
-    }
-}
+pub type StateMask = fmi_model::instance::StateMask<LifecycleState>;
 
 use LifecycleState::*;
 
@@ -84,10 +53,11 @@ use LifecycleState::*;
 /// an instance of the other before their mask is asked (`Instance::require`).
 pub mod allowed {
     use super::*;
+    use fmi_model::state_mask;
 
     /// Every state but fatal: reset, FMU-state functions. (fmi2FreeInstance is legal in every
     /// state, fatal included, so it has no mask.)
-    pub const ANY_BUT_FATAL: StateMask = StateMask::of(&[
+    pub const ANY_BUT_FATAL: StateMask = state_mask![
         Instantiated,
         InitializationMode,
         StepComplete,
@@ -96,16 +66,15 @@ pub mod allowed {
         ContinuousTimeMode,
         Terminated,
         Error,
-    ]);
+    ];
     pub const SET_DEBUG_LOGGING: StateMask = ANY_BUT_FATAL;
     pub const RESET: StateMask = ANY_BUT_FATAL;
     pub const FMU_STATE: StateMask = ANY_BUT_FATAL;
-    pub const SETUP_EXPERIMENT: StateMask = StateMask::of(&[Instantiated]);
-    pub const ENTER_INITIALIZATION_MODE: StateMask = StateMask::of(&[Instantiated]);
-    pub const EXIT_INITIALIZATION_MODE: StateMask = StateMask::of(&[InitializationMode]);
-    pub const TERMINATE: StateMask =
-        StateMask::of(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode]);
-    pub const GET: StateMask = StateMask::of(&[
+    pub const SETUP_EXPERIMENT: StateMask = state_mask![Instantiated];
+    pub const ENTER_INITIALIZATION_MODE: StateMask = state_mask![Instantiated];
+    pub const EXIT_INITIALIZATION_MODE: StateMask = state_mask![InitializationMode];
+    pub const TERMINATE: StateMask = state_mask![StepComplete, StepFailed, EventMode, ContinuousTimeMode];
+    pub const GET: StateMask = state_mask![
         InitializationMode,
         StepComplete,
         StepFailed,
@@ -113,48 +82,48 @@ pub mod allowed {
         ContinuousTimeMode,
         Terminated,
         Error,
-    ]);
+    ];
     /// `fmi2SetReal`: in continuous-time mode only for continuous inputs (checked per variable).
-    pub const SET_REAL: StateMask = StateMask::of(&[
+    pub const SET_REAL: StateMask = state_mask![
         Instantiated,
         InitializationMode,
         StepComplete,
         EventMode,
         ContinuousTimeMode,
-    ]);
+    ];
     /// `fmi2SetInteger`, `fmi2SetBoolean`, `fmi2SetString`: not in continuous-time mode.
     pub const SET_NON_REAL: StateMask =
-        StateMask::of(&[Instantiated, InitializationMode, StepComplete, EventMode]);
+        state_mask![Instantiated, InitializationMode, StepComplete, EventMode];
     pub const GET_DIRECTIONAL_DERIVATIVE: StateMask = GET;
 
     // Co-Simulation only.
     pub const SET_REAL_INPUT_DERIVATIVES: StateMask =
-        StateMask::of(&[Instantiated, InitializationMode, StepComplete]);
+        state_mask![Instantiated, InitializationMode, StepComplete];
     pub const GET_REAL_OUTPUT_DERIVATIVES: StateMask =
-        StateMask::of(&[StepComplete, StepFailed, Terminated, Error]);
-    pub const DO_STEP: StateMask = StateMask::of(&[StepComplete]);
+        state_mask![StepComplete, StepFailed, Terminated, Error];
+    pub const DO_STEP: StateMask = state_mask![StepComplete];
     /// Only legal while an asynchronous step is in progress, which never happens here.
-    pub const CANCEL_STEP: StateMask = StateMask::of(&[]);
-    pub const GET_STATUS: StateMask = StateMask::of(&[StepComplete, StepFailed, Terminated]);
+    pub const CANCEL_STEP: StateMask = state_mask![];
+    pub const GET_STATUS: StateMask = state_mask![StepComplete, StepFailed, Terminated];
 
     // Model Exchange only.
-    pub const ENTER_EVENT_MODE: StateMask = StateMask::of(&[EventMode, ContinuousTimeMode]);
-    pub const NEW_DISCRETE_STATES: StateMask = StateMask::of(&[EventMode]);
-    pub const ENTER_CONTINUOUS_TIME_MODE: StateMask = StateMask::of(&[EventMode]);
-    pub const COMPLETED_INTEGRATOR_STEP: StateMask = StateMask::of(&[ContinuousTimeMode]);
-    pub const SET_TIME: StateMask = StateMask::of(&[EventMode, ContinuousTimeMode]);
-    pub const SET_CONTINUOUS_STATES: StateMask = StateMask::of(&[ContinuousTimeMode]);
-    pub const GET_EVENT_INDICATORS: StateMask = StateMask::of(&[
+    pub const ENTER_EVENT_MODE: StateMask = state_mask![EventMode, ContinuousTimeMode];
+    pub const NEW_DISCRETE_STATES: StateMask = state_mask![EventMode];
+    pub const ENTER_CONTINUOUS_TIME_MODE: StateMask = state_mask![EventMode];
+    pub const COMPLETED_INTEGRATOR_STEP: StateMask = state_mask![ContinuousTimeMode];
+    pub const SET_TIME: StateMask = state_mask![EventMode, ContinuousTimeMode];
+    pub const SET_CONTINUOUS_STATES: StateMask = state_mask![ContinuousTimeMode];
+    pub const GET_EVENT_INDICATORS: StateMask = state_mask![
         InitializationMode,
         EventMode,
         ContinuousTimeMode,
         Terminated,
         Error,
-    ]);
+    ];
     pub const GET_CONTINUOUS_STATES: StateMask = GET_EVENT_INDICATORS;
-    pub const GET_DERIVATIVES: StateMask = StateMask::of(&[EventMode, ContinuousTimeMode, Terminated, Error]);
+    pub const GET_DERIVATIVES: StateMask = state_mask![EventMode, ContinuousTimeMode, Terminated, Error];
     pub const GET_NOMINALS_OF_CONTINUOUS_STATES: StateMask =
-        StateMask::of(&[Instantiated, EventMode, ContinuousTimeMode, Terminated, Error]);
+        state_mask![Instantiated, EventMode, ContinuousTimeMode, Terminated, Error];
 }
 
 #[cfg(test)]

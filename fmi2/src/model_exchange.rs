@@ -5,194 +5,67 @@
 //! length is refused there, before anything else, as for get/set).
 
 use fmi2_sys::*;
-use model_description::{BaseType, Causality, ScalarVariable};
 
 use crate::instance::Instance;
-use crate::lifecycle::{Interface, LifecycleState, StateMask, allowed};
-use crate::model::{ContinuousModel, Jacobian, Log, Model};
+use crate::lifecycle::allowed;
+use crate::model::{ContinuousModel, Jacobian};
 
-/// The number of continuous states the table declares: its `derivative_of` entries.
-pub fn number_of_states<M: Model>() -> usize {
-    M::info()
-        .variables
-        .iter()
-        .filter(|v| v.derivative_of.is_some())
-        .count()
-}
-
-/// The number of event indicators the table declares (0 without Model Exchange).
-pub fn number_of_event_indicators<M: Model>() -> usize {
-    M::info()
-        .model_exchange
-        .map_or(0, |me| me.number_of_event_indicators)
-}
-
-/// What a length argument counts, for the message of a wrong one.
-#[derive(Clone, Copy)]
-enum Counted {
-    States,
-    EventIndicators,
-}
-
+/// The Model Exchange functions are `fmi_model::instance::Core`'s, with the FMI 2.0 names,
+/// masks and event-info shape given here.
 impl<M: ContinuousModel> Instance<M> {
-    /// Interface, state and length checks every Model Exchange array function starts with.
-    fn enter_me(
-        &mut self,
-        function: &str,
-        mask: StateMask,
-        n: Option<(usize, Counted)>,
-    ) -> Result<(), fmi2Status> {
-        self.require(function, Interface::ModelExchange)?;
-        self.enter(function, mask)?;
-        if let Some((given, counted)) = n {
-            let (expected, what, arg) = match counted {
-                Counted::States => (self.nx, "continuous states", "nx"),
-                Counted::EventIndicators => (self.nz, "event indicators", "ni"),
-            };
-            if given != expected {
-                let m = format!("{function}: {arg} = {given}, this FMU has {expected} {what}");
-                return Err(self.fail(fmi2Error, &m));
-            }
-        }
-        Ok(())
-    }
-
-    fn finish_me(&mut self, function: &str, result: crate::model::ModelResult) -> fmi2Status {
-        match result {
-            Ok(()) => fmi2OK,
-            Err(e) => self.model_failure(function, e),
-        }
-    }
-
     /// `fmi2SetTime`.
     pub fn set_time(&mut self, time: f64) -> fmi2Status {
-        const F: &str = "fmi2SetTime";
-        if let Err(s) = self.enter_me(F, allowed::SET_TIME, None) {
-            return s;
-        }
-        if !time.is_finite() {
-            return self.fail(fmi2Error, &format!("{F}: time {time} is not finite"));
-        }
-        let result = self.model.set_time(time);
-        if result.is_ok() {
-            self.time = time;
-        }
-        self.finish_me(F, result)
+        self.core.set_time("fmi2SetTime", allowed::SET_TIME, time)
     }
 
     /// `fmi2SetContinuousStates`: every state finite, or nothing is set.
     pub fn set_continuous_states(&mut self, x: &[f64]) -> fmi2Status {
-        const F: &str = "fmi2SetContinuousStates";
-        if let Err(s) = self.enter_me(
-            F,
-            allowed::SET_CONTINUOUS_STATES,
-            Some((x.len(), Counted::States)),
-        ) {
-            return s;
-        }
-        if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            let name = self.state_name(i);
-            return self.fail(fmi2Error, &format!("{F}: x[{i}] ({name}) = {v} is not finite"));
-        }
-        let result = self.model.set_continuous_states(x);
-        self.finish_me(F, result)
+        self.core
+            .set_continuous_states("fmi2SetContinuousStates", allowed::SET_CONTINUOUS_STATES, x)
     }
 
     /// `fmi2GetContinuousStates`.
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> fmi2Status {
-        const F: &str = "fmi2GetContinuousStates";
-        if let Err(s) = self.enter_me(
-            F,
-            allowed::GET_CONTINUOUS_STATES,
-            Some((x.len(), Counted::States)),
-        ) {
-            return s;
-        }
-        let result = self.model.continuous_states(x);
-        self.finish_me(F, result)
+        self.core
+            .get_continuous_states("fmi2GetContinuousStates", allowed::GET_CONTINUOUS_STATES, x)
     }
 
-    /// `fmi2GetDerivatives`: a non-finite derivative is `fmi2Discard` (the importer's solver may
-    /// retry with a smaller step), naming the derivative.
+    /// `fmi2GetDerivatives`: a non-finite derivative is `fmi2Discard`, naming the derivative.
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> fmi2Status {
-        const F: &str = "fmi2GetDerivatives";
-        if let Err(s) = self.enter_me(F, allowed::GET_DERIVATIVES, Some((dx.len(), Counted::States))) {
-            return s;
-        }
-        if let Err(e) = self.model.derivatives(dx) {
-            return self.model_failure(F, e);
-        }
-        if let Some((i, v)) = dx.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            let name = self.derivative_name(i);
-            let m = format!("{F}: derivative {i} ({name}) is {v} at t = {}", self.time);
-            return self.fail(fmi2Discard, &m);
-        }
-        fmi2OK
+        self.core
+            .get_derivatives("fmi2GetDerivatives", allowed::GET_DERIVATIVES, dx)
     }
 
     /// `fmi2GetEventIndicators`.
     pub fn get_event_indicators(&mut self, z: &mut [f64]) -> fmi2Status {
-        const F: &str = "fmi2GetEventIndicators";
-        let n = Some((z.len(), Counted::EventIndicators));
-        if let Err(s) = self.enter_me(F, allowed::GET_EVENT_INDICATORS, n) {
-            return s;
-        }
-        let result = if z.is_empty() {
-            Ok(())
-        } else {
-            self.model.event_indicators(z)
-        };
-        self.finish_me(F, result)
+        self.core
+            .get_event_indicators("fmi2GetEventIndicators", allowed::GET_EVENT_INDICATORS, z)
     }
 
     /// `fmi2GetNominalsOfContinuousStates`.
     pub fn get_nominals_of_continuous_states(&mut self, nominals: &mut [f64]) -> fmi2Status {
-        const F: &str = "fmi2GetNominalsOfContinuousStates";
-        let n = Some((nominals.len(), Counted::States));
-        if let Err(s) = self.enter_me(F, allowed::GET_NOMINALS_OF_CONTINUOUS_STATES, n) {
-            return s;
-        }
-        let result = self.model.nominals_of_continuous_states(nominals);
-        self.finish_me(F, result)
+        self.core.get_nominals_of_continuous_states(
+            "fmi2GetNominalsOfContinuousStates",
+            allowed::GET_NOMINALS_OF_CONTINUOUS_STATES,
+            nominals,
+        )
     }
 
     /// `fmi2EnterEventMode`.
     pub fn enter_event_mode(&mut self) -> fmi2Status {
-        const F: &str = "fmi2EnterEventMode";
-        if let Err(s) = self.enter_me(F, allowed::ENTER_EVENT_MODE, None) {
-            return s;
-        }
-        match self.model.enter_event_mode() {
-            Ok(()) => {
-                self.state = LifecycleState::EventMode;
-                fmi2OK
-            }
-            Err(e) => self.model_failure(F, e),
-        }
+        self.core
+            .enter_event_mode("fmi2EnterEventMode", allowed::ENTER_EVENT_MODE)
     }
 
     /// `fmi2NewDiscreteStates`, after `ffi.rs` refused a NULL `eventInfo`.
     pub fn new_discrete_states(&mut self, event_info: &mut fmi2EventInfo) -> fmi2Status {
-        const F: &str = "fmi2NewDiscreteStates";
-        if let Err(s) = self.enter_me(F, allowed::NEW_DISCRETE_STATES, None) {
-            return s;
-        }
-        let mut log = Log::default();
-        let result = self.model.update_discrete_states(&mut log);
-        let status = self.flush(log);
-        let update = match result {
-            Ok(update) => update,
-            Err(e) => return self.model_failure(F, e),
-        };
-        if let Some(t) = update.next_event_time
-            && !(t.is_finite() && t >= self.time)
+        let (update, status) = match self
+            .core
+            .update_discrete_states("fmi2NewDiscreteStates", allowed::NEW_DISCRETE_STATES)
         {
-            let m = format!(
-                "{F}: the model's next time event t = {t} is not a finite time at or after t = {}",
-                self.time
-            );
-            return self.fail(fmi2Error, &m);
-        }
+            Ok(done) => done,
+            Err(s) => return s,
+        };
         let flag = |b: bool| if b { fmi2True } else { fmi2False };
         *event_info = fmi2EventInfo {
             new_discrete_states_needed: flag(update.needs_update),
@@ -202,25 +75,13 @@ impl<M: ContinuousModel> Instance<M> {
             next_event_time_defined: flag(update.next_event_time.is_some()),
             next_event_time: update.next_event_time.unwrap_or(0.0),
         };
-        if update.terminate {
-            self.terminated = true;
-            self.logger.log(
-                fmi2OK,
-                "logEvents",
-                &format!("{F}: the model ends the simulation at t = {}", self.time),
-            );
-        }
         status
     }
 
     /// `fmi2EnterContinuousTimeMode`.
     pub fn enter_continuous_time_mode(&mut self) -> fmi2Status {
-        const F: &str = "fmi2EnterContinuousTimeMode";
-        if let Err(s) = self.enter_me(F, allowed::ENTER_CONTINUOUS_TIME_MODE, None) {
-            return s;
-        }
-        self.state = LifecycleState::ContinuousTimeMode;
-        fmi2OK
+        self.core
+            .enter_continuous_time_mode("fmi2EnterContinuousTimeMode", allowed::ENTER_CONTINUOUS_TIME_MODE)
     }
 
     /// `fmi2CompletedIntegratorStep`, after `ffi.rs` refused NULL out-arguments.
@@ -229,41 +90,18 @@ impl<M: ContinuousModel> Instance<M> {
         enter_event_mode: &mut fmi2Boolean,
         terminate_simulation: &mut fmi2Boolean,
     ) -> fmi2Status {
-        const F: &str = "fmi2CompletedIntegratorStep";
-        if let Err(s) = self.enter_me(F, allowed::COMPLETED_INTEGRATOR_STEP, None) {
-            return s;
-        }
-        match self.model.completed_integrator_step() {
+        match self
+            .core
+            .completed_integrator_step("fmi2CompletedIntegratorStep", allowed::COMPLETED_INTEGRATOR_STEP)
+        {
             Ok(step_event) => {
                 *enter_event_mode = if step_event { fmi2True } else { fmi2False };
                 *terminate_simulation = fmi2False;
                 fmi2OK
             }
-            Err(e) => self.model_failure(F, e),
+            Err(s) => s,
         }
     }
-
-    fn state_name(&self, i: usize) -> &'static str {
-        state_variable::<M>(i).map_or("?", |v| v.name)
-    }
-    fn derivative_name(&self, i: usize) -> &'static str {
-        derivative_variable::<M>(i).map_or("?", |v| v.name)
-    }
-}
-
-/// The `i`-th state derivative of the table.
-fn derivative_variable<M: Model>(i: usize) -> Option<&'static ScalarVariable> {
-    M::info()
-        .variables
-        .iter()
-        .filter(|v| v.derivative_of.is_some())
-        .nth(i)
-}
-
-/// The `i`-th continuous state: the variable the `i`-th derivative names.
-fn state_variable<M: Model>(i: usize) -> Option<&'static ScalarVariable> {
-    let state = derivative_variable::<M>(i)?.derivative_of?;
-    M::info().variable(state, BaseType::Real)
 }
 
 impl<M: Jacobian> Instance<M> {
@@ -287,30 +125,15 @@ impl<M: Jacobian> Instance<M> {
             );
         }
         for &vr in unknowns {
-            let var = match self.variable(F, vr, BaseType::Real) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            if var.causality != Causality::Output && var.derivative_of.is_none() {
-                let m = format!(
-                    "{F}: unknown '{}' (vr {vr}) is neither an output nor a state derivative",
-                    var.name
-                );
-                return self.fail(fmi2Error, &m);
+            if let Err(s) = self.check_unknown(F, vr) {
+                return s;
             }
         }
         for (&vr, &dv) in knowns.iter().zip(seed) {
-            let var = match self.variable(F, vr, BaseType::Real) {
+            let var = match self.check_known(F, vr) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            if var.causality != Causality::Input && !self.state_vrs.contains(&vr) {
-                let m = format!(
-                    "{F}: known '{}' (vr {vr}) is neither an input nor a continuous state",
-                    var.name
-                );
-                return self.fail(fmi2Error, &m);
-            }
             if !dv.is_finite() {
                 let m = format!("{F}: seed of known '{}' is {dv}, not finite", var.name);
                 return self.fail(fmi2Error, &m);
@@ -335,7 +158,7 @@ mod tests {
 
     #[test]
     fn model_exchange_masks_follow_the_standard_table() {
-        use LifecycleState::*;
+        use crate::lifecycle::LifecycleState::*;
         assert!(allowed::SET_CONTINUOUS_STATES.allows(ContinuousTimeMode));
         assert!(!allowed::SET_CONTINUOUS_STATES.allows(EventMode));
         assert!(allowed::NEW_DISCRETE_STATES.allows(EventMode));

@@ -18,7 +18,7 @@ use fmi3_sys::*;
 use fmi_ffi::{fmu_state, slice, slice_mut, string};
 
 use crate::instance::{EventIndicatorsFn, Instance, StepReport};
-use crate::logging::Logger;
+
 use crate::model_exchange::UpdateReport;
 use crate::state::{Interface, StateMask};
 use crate::{ContinuousModel, Jacobian, Model};
@@ -74,7 +74,7 @@ unsafe fn instantiate<M: Model>(
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: NULL or a NUL-terminated string (FMI contract).
         let name = unsafe { string(instance_name) };
-        let logger = Logger::new(
+        let logger = crate::logging::logger(
             log,
             environment,
             name.unwrap_or("?"),
@@ -119,7 +119,8 @@ unsafe fn instantiate<M: Model>(
                 Box::into_raw(Box::new(instance)).cast()
             }
             Err(message) => {
-                Logger::new(log, environment, name, &[], false).error(&format!("{function}: {message}"));
+                crate::logging::logger(log, environment, name, &[], false)
+                    .error(&format!("{function}: {message}"));
                 ptr::null_mut()
             }
         }
@@ -222,7 +223,7 @@ pub unsafe fn instantiate_scheduled_execution(
     log: fmi3LogMessageCallback,
 ) -> fmi3Instance {
     let _ = catch_unwind(|| {
-        Logger::new(log, environment, "?", &[], false).error(
+        crate::logging::logger(log, environment, "?", &[], false).error(
             "fmi3InstantiateScheduledExecution: this FMU does not support Scheduled Execution (no \
              <ScheduledExecution> in its description); use Co-Simulation or Model Exchange",
         );

@@ -67,7 +67,7 @@ impl<M: Model> FmuStateHost for Instance<M> {
     }
 
     fn null_argument(&mut self, function: &str, what: &str, n: usize) -> fmi3Status {
-        Instance::null_argument(self, function, what, n)
+        self.core.null_argument(function, what, n)
     }
 
     fn snapshot(&self) -> Snapshot<M> {

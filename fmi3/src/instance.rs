@@ -7,22 +7,20 @@
 //! the model, folds the result into an `fmi3Status`, logs the reason of any failure, and moves
 //! the instance to Error (or Fatal) when the standard says so.
 
-use std::ffi::CString;
+use std::ops::{Deref, DerefMut};
 
 use fmi_model::adapter::{self, StatusCodes};
-use fmi_model::table::{CheckedValue, SetPhase, VrLookup, check_ranges, check_settable, fresh_model};
+use fmi_model::instance::{Core, Version, fold, is_real};
+use fmi_model::table::CheckedValue;
 use fmi3_sys::*;
-use model_description::{BaseType, Causality, ScalarVariable, VarType};
+use model_description::{BaseType, ScalarVariable, VarType};
 
-use crate::logging::{Logger, category_of, to_cstring};
+use crate::logging::{Callback, Logger};
 use crate::state::{Interface, State, StateMask, allowed};
-use crate::{Log, Model, ModelError, ModelResult};
+use crate::{Log, Model, ModelResult};
 
 /// First field of every instance, so that a pointer that is not ours is (usually) refused.
 pub const INSTANCE_TAG: u64 = 0x4548_5241_464d_5533; // "3UMFARHE"
-
-/// Relative tolerance when comparing a communication point with the end of the previous step.
-const TIME_TOLERANCE: f64 = 1e-9;
 
 /// The event indicators of a Model Exchange model (`ContinuousModel::event_indicators`), kept as
 /// a function so that the Co-Simulation code needs no `ContinuousModel` bound: the FMI 3.0
@@ -38,33 +36,60 @@ pub struct StepReport {
     pub last_successful_time: f64,
 }
 
+/// FMI 3.0 for the version-neutral core: its status, states, logger and names.
+#[derive(Debug)]
+pub enum Fmi3 {}
+
+impl Version for Fmi3 {
+    type Status = fmi3Status;
+    type State = State;
+    type Emitter = Callback;
+    const STATUS: StatusCodes<fmi3Status> = STATUS;
+    const INSTANTIATED: State = State::Instantiated;
+    const INITIALIZATION_MODE: State = State::InitializationMode;
+    const STEP_MODE: State = State::StepMode;
+    const EVENT_MODE: State = State::EventMode;
+    const CONTINUOUS_TIME_MODE: State = State::ContinuousTimeMode;
+    const TERMINATED: State = State::Terminated;
+    const ERROR: State = State::Error;
+    const FATAL: State = State::Fatal;
+    fn describe(state: State) -> String {
+        fmi_model::instance::States::name(state).to_string()
+    }
+    fn type_name(v: &ScalarVariable) -> String {
+        type_name(v).to_string()
+    }
+    const REAL: &'static str = "Float64";
+    const NX_ARG: &'static str = "nContinuousStates";
+    const NZ_ARG: &'static str = "nEventIndicators";
+    const X_ARG: &'static str = "continuousStates";
+}
+
 pub struct Instance<M: Model> {
     pub(crate) tag: u64,
-    pub(crate) logger: Logger,
-    pub(crate) interface: Interface,
+    /// What both versions keep alike (state, times, logger, model).
+    pub(crate) core: Core<Fmi3, M>,
     pub(crate) token: &'static str,
-    pub(crate) state: State,
-    pub(crate) time: f64,
-    pub(crate) start_time: f64,
-    pub(crate) stop_time: Option<f64>,
-    /// The model asked to end the simulation (`terminateSimulation`).
-    pub(crate) terminated: bool,
     /// `fmi3InstantiateCoSimulation`'s earlyReturnAllowed.
     pub(crate) early_return_allowed: bool,
-    pub(crate) lookup: VrLookup,
-    pub(crate) nx: usize,
-    pub(crate) nz: usize,
     /// Value references of the event-indicator variables, in indicator order.
     event_indicator_vrs: Vec<u32>,
     /// The value reference of `time`, the independent variable the FMI 3.0 description adds.
     time_vr: u32,
     pub(crate) event_indicators: Option<EventIndicatorsFn<M>>,
-    /// Strings returned by the last `fmi3GetString`, alive until the next call.
-    returned_strings: Vec<CString>,
-    pub(crate) model: M,
 }
 
-type Outcome = Result<fmi3Status, fmi3Status>;
+impl<M: Model> Deref for Instance<M> {
+    type Target = Core<Fmi3, M>;
+    fn deref(&self) -> &Core<Fmi3, M> {
+        &self.core
+    }
+}
+impl<M: Model> DerefMut for Instance<M> {
+    fn deref_mut(&mut self) -> &mut Core<Fmi3, M> {
+        &mut self.core
+    }
+}
 
 /// This version's status values, for the version-neutral folding in `fmi_model::adapter`.
 pub(crate) const STATUS: StatusCodes<fmi3Status> = StatusCodes {
@@ -119,161 +144,25 @@ impl<M: Model> Instance<M> {
             ));
         }
         let info = M::info();
-        let model = fresh_model::<M>()?;
         Ok(Self {
             tag: INSTANCE_TAG,
-            logger,
-            interface,
+            core: Core::new(logger, interface, |_| true)?,
             token,
-            state: State::Instantiated,
-            time: 0.0,
-            start_time: 0.0,
-            stop_time: None,
-            terminated: false,
             early_return_allowed: false,
-            lookup: VrLookup::new(info, |_| true),
-            nx: info
-                .variables
-                .iter()
-                .filter(|v| v.derivative_of.is_some())
-                .count(),
-            nz: info.model_exchange.map_or(0, |me| me.number_of_event_indicators),
             event_indicator_vrs: info
                 .event_indicator_variables()
                 .map(|v| v.value_reference)
                 .collect(),
             event_indicators,
             time_vr: model_description::fmi3_time_value_reference(info),
-            returned_strings: Vec::new(),
-            model,
         })
-    }
-
-    pub fn state(&self) -> State {
-        self.state
-    }
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-    pub fn interface(&self) -> Interface {
-        self.interface
-    }
-
-    // ---------------------------------------------------------------- helpers
-
-    pub(crate) fn enter(&mut self, function: &str, mask: StateMask) -> Result<(), fmi3Status> {
-        if mask.allows(self.state) {
-            return Ok(());
-        }
-        let message = adapter::illegal_call_sequence(function, self.state.name());
-        Err(self.fail(fmi3Error, &message))
-    }
-
-    pub(crate) fn require(&mut self, function: &str, interface: Interface) -> Result<(), fmi3Status> {
-        if self.interface == interface {
-            return Ok(());
-        }
-        let message = adapter::wrong_interface(function, interface.name(), self.interface.name());
-        Err(self.fail(fmi3Error, &message))
-    }
-
-    /// A NULL array or pointer argument of `function` (`n` is its length).
-    pub fn null_argument(&mut self, function: &str, what: &str, n: usize) -> fmi3Status {
-        self.fail(fmi3Error, &adapter::null_argument(function, what, n))
-    }
-
-    /// Logs `message` with `status` and applies the state change the standard implies.
-    pub fn fail(&mut self, status: fmi3Status, message: &str) -> fmi3Status {
-        self.logger.log(status, category_of(status), message);
-        match status {
-            fmi3Error if self.state != State::Fatal => self.state = State::Error,
-            fmi3Fatal => self.state = State::Fatal,
-            _ => {}
-        }
-        status
-    }
-
-    pub(crate) fn model_failure(&mut self, function: &str, error: ModelError) -> fmi3Status {
-        let status = STATUS.of_severity(error.severity);
-        self.fail(status, &format!("{function}: {}", error.message))
-    }
-
-    pub(crate) fn flush(&self, log: Log) -> fmi3Status {
-        STATUS.flush(log, |status, category, message| {
-            self.logger.log(status, category, message)
-        })
-    }
-
-    fn finish(outcome: Outcome) -> fmi3Status {
-        match outcome {
-            Ok(s) | Err(s) => s,
-        }
-    }
-
-    /// The variable of `vr` if it has one of the types `accept` takes (`wanted` names them).
-    pub(crate) fn variable(
-        &mut self,
-        function: &str,
-        vr: u32,
-        base: BaseType,
-        wanted: &str,
-        accept: fn(&VarType) -> bool,
-    ) -> Result<&'static ScalarVariable, fmi3Status> {
-        if let Some(v) = self.lookup.find(vr, base)
-            && accept(&v.var_type)
-        {
-            return Ok(v);
-        }
-        let message =
-            adapter::no_such_variable(&self.lookup, function, vr, wanted, |v| type_name(v).to_string());
-        Err(self.fail(fmi3Error, &message))
-    }
-
-    /// The current state as far as setting a variable goes (`fmi_model::table::SetPhase`).
-    fn set_phase(&self) -> SetPhase {
-        match self.state {
-            State::Instantiated => SetPhase::Instantiated,
-            State::InitializationMode => SetPhase::Initialization,
-            State::ContinuousTimeMode => SetPhase::ContinuousTime,
-            _ => SetPhase::Initialised,
-        }
-    }
-
-    /// May this variable be set in the current state? (the one rule of `fmi_model::table`)
-    fn check_settable(&mut self, function: &str, var: &ScalarVariable) -> Result<(), fmi3Status> {
-        check_settable(function, var, self.set_phase()).map_err(|message| self.fail(fmi3Error, &message))
-    }
-
-    /// Scalars only: `nValues` equals `nValueReferences` (FMI 3.0 §2.2.6.2 for arrays).
-    fn check_counts(&mut self, function: &str, nvr: usize, n_values: usize) -> Result<(), fmi3Status> {
-        if nvr == n_values {
-            return Ok(());
-        }
-        let m = format!(
-            "{function}: nValues = {n_values} for nValueReferences = {nvr}: every variable of this FMU is a scalar"
-        );
-        Err(self.fail(fmi3Error, &m))
     }
 
     // ---------------------------------------------------------------- common API
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> fmi3Status {
-        if let Err(s) = self.enter("fmi3SetDebugLogging", allowed::SET_DEBUG_LOGGING) {
-            return s;
-        }
-        let unknown = self.logger.set_debug_logging(on, categories);
-        if unknown.is_empty() {
-            return fmi3OK;
-        }
-        self.logger.log(
-            fmi3Warning,
-            "logStatusWarning",
-            &format!(
-                "fmi3SetDebugLogging: unknown log categories ignored: {}",
-                unknown.join(", ")
-            ),
-        );
-        fmi3Warning
+        self.core
+            .set_debug_logging("fmi3SetDebugLogging", allowed::SET_DEBUG_LOGGING, on, categories)
     }
 
     /// `fmi3EnterConfigurationMode`: no table here declares structural parameters.
@@ -304,21 +193,7 @@ impl<M: Model> Instance<M> {
         const F: &str = "fmi3EnterInitializationMode";
         let outcome = (|| {
             self.enter(F, allowed::ENTER_INITIALIZATION_MODE)?;
-            if !start.is_finite() {
-                return Err(self.fail(fmi3Error, &format!("{F}: startTime {start} is not finite")));
-            }
-            if let Some(stop) = stop
-                && !(stop.is_finite() && stop >= start)
-            {
-                let m = format!("{F}: stopTime {stop} must be finite and >= startTime {start}");
-                return Err(self.fail(fmi3Error, &m));
-            }
-            if let Some(tol) = tolerance
-                && !(tol.is_finite() && tol > 0.0)
-            {
-                let m = format!("{F}: tolerance {tol} must be a positive number");
-                return Err(self.fail(fmi3Error, &m));
-            }
+            self.check_experiment(F, tolerance, start, stop)?;
             if let Err(e) = self.model.enter_initialization(start, stop, tolerance) {
                 return Err(self.model_failure(F, e));
             }
@@ -326,69 +201,26 @@ impl<M: Model> Instance<M> {
             self.time = start;
             self.stop_time = stop;
             self.state = State::InitializationMode;
-            self.logger
-                .log(fmi3OK, "logEvents", "entered Initialization Mode");
+            self.event("entered Initialization Mode");
             Ok(fmi3OK)
         })();
-        Self::finish(outcome)
+        fold(outcome)
     }
 
+    /// FMI 3.0 §3.2: Model Exchange leaves initialisation into Event Mode.
     pub fn exit_initialization_mode(&mut self) -> fmi3Status {
-        const F: &str = "fmi3ExitInitializationMode";
-        if let Err(s) = self.enter(F, allowed::EXIT_INITIALIZATION_MODE) {
-            return s;
-        }
-        if let Err(reason) = check_ranges(&self.model) {
-            return self.fail(fmi3Error, &format!("{F}: {reason}"));
-        }
-        let mut log = Log::default();
-        match self.model.exit_initialization(&mut log) {
-            Ok(()) => {
-                let status = self.flush(log);
-                self.state = match self.interface {
-                    Interface::CoSimulation => State::StepMode,
-                    // FMI 3.0 §3.2: Model Exchange leaves initialisation into Event Mode.
-                    Interface::ModelExchange => State::EventMode,
-                };
-                self.logger
-                    .log(fmi3OK, "logEvents", &format!("initialised at t = {}", self.time));
-                status
-            }
-            Err(e) => {
-                self.flush(log);
-                self.model_failure(F, e)
-            }
-        }
+        self.core
+            .exit_initialization_mode("fmi3ExitInitializationMode", allowed::EXIT_INITIALIZATION_MODE)
     }
 
     pub fn terminate(&mut self) -> fmi3Status {
-        if let Err(s) = self.enter("fmi3Terminate", allowed::TERMINATE) {
-            return s;
-        }
-        self.state = State::Terminated;
-        self.logger
-            .log(fmi3OK, "logEvents", &format!("terminated at t = {}", self.time));
-        fmi3OK
+        self.core.terminate("fmi3Terminate", allowed::TERMINATE)
     }
 
     pub fn reset(&mut self) -> fmi3Status {
-        if let Err(s) = self.enter("fmi3Reset", allowed::RESET) {
-            return s;
-        }
-        match fresh_model::<M>() {
-            Ok(model) => {
-                self.model = model;
-                self.state = State::Instantiated;
-                self.time = 0.0;
-                self.start_time = 0.0;
-                self.stop_time = None;
-                self.terminated = false;
-                self.returned_strings.clear();
-                self.logger
-                    .log(fmi3OK, "logEvents", "reset to the just-instantiated state");
-                fmi3OK
-            }
-            Err(message) => self.fail(fmi3Fatal, &format!("fmi3Reset: {message}")),
+        match self.core.reset("fmi3Reset", allowed::RESET) {
+            Ok(()) => fmi3OK,
+            Err(s) => s,
         }
     }
 
@@ -401,18 +233,7 @@ impl<M: Model> Instance<M> {
         mask: StateMask,
         why: &str,
     ) -> fmi3Status {
-        if let Some(interface) = interface
-            && let Err(s) = self.require(function, interface)
-        {
-            return s;
-        }
-        if let Err(s) = self.enter(function, mask) {
-            return s;
-        }
-        self.fail(
-            fmi3Error,
-            &format!("{function}: not supported by this FMU ({why})"),
-        )
+        self.core.unsupported(function, interface, mask, why)
     }
 
     /// A getter or setter of a type no variable of this FMU has (Float32, Int8 … UInt64 but
@@ -482,12 +303,20 @@ impl<M: Model> Instance<M> {
             }
             Ok(fmi3OK)
         })();
-        Self::finish(outcome)
+        fold(outcome)
     }
 
     pub fn get_int32(&mut self, vrs: &[u32], values: &mut [i32]) -> fmi3Status {
         const F: &str = "fmi3GetInt32";
-        if let Err(s) = self.check_get(F, vrs, values.len(), BaseType::Integer, "Int32", is_integer) {
+        if let Err(s) = self.core.check_get(
+            F,
+            allowed::GET,
+            vrs,
+            values.len(),
+            BaseType::Integer,
+            "Int32",
+            is_integer,
+        ) {
             return s;
         }
         self.call_get(F, vrs, values, M::get_int32)
@@ -496,7 +325,15 @@ impl<M: Model> Instance<M> {
     /// `fmi3GetInt64`: the Enumeration variables (FMI 3.0 passes them as Int64).
     pub fn get_int64(&mut self, vrs: &[u32], values: &mut [i64]) -> fmi3Status {
         const F: &str = "fmi3GetInt64";
-        if let Err(s) = self.check_get(F, vrs, values.len(), BaseType::Integer, "Int64", is_enumeration) {
+        if let Err(s) = self.core.check_get(
+            F,
+            allowed::GET,
+            vrs,
+            values.len(),
+            BaseType::Integer,
+            "Int64",
+            is_enumeration,
+        ) {
             return s;
         }
         let mut v = vec![0i32; vrs.len()];
@@ -511,7 +348,15 @@ impl<M: Model> Instance<M> {
 
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> fmi3Status {
         const F: &str = "fmi3GetBoolean";
-        if let Err(s) = self.check_get(F, vrs, values.len(), BaseType::Boolean, "Boolean", |_| true) {
+        if let Err(s) = self.core.check_get(
+            F,
+            allowed::GET,
+            vrs,
+            values.len(),
+            BaseType::Boolean,
+            "Boolean",
+            |_| true,
+        ) {
             return s;
         }
         self.call_get(F, vrs, values, M::get_boolean)
@@ -520,53 +365,7 @@ impl<M: Model> Instance<M> {
     /// `fmi3GetString`: the returned pointers stay valid until the next `fmi3GetString` call or
     /// until the instance is freed.
     pub fn get_string(&mut self, vrs: &[u32], values: &mut [fmi3String]) -> fmi3Status {
-        const F: &str = "fmi3GetString";
-        if let Err(s) = self.check_get(F, vrs, values.len(), BaseType::String, "String", |_| true) {
-            return s;
-        }
-        let mut strings = vec![String::new(); vrs.len()];
-        let status = self.call_get(F, vrs, &mut strings, M::get_string);
-        if status == fmi3OK {
-            let strings: Vec<CString> = strings.iter().map(|s| to_cstring(s)).collect();
-            for (slot, s) in values.iter_mut().zip(&strings) {
-                *slot = s.as_ptr();
-            }
-            self.returned_strings = strings;
-        }
-        status
-    }
-
-    fn check_get(
-        &mut self,
-        function: &str,
-        vrs: &[u32],
-        n_values: usize,
-        base: BaseType,
-        wanted: &str,
-        accept: fn(&VarType) -> bool,
-    ) -> Result<(), fmi3Status> {
-        self.enter(function, allowed::GET)?;
-        self.check_counts(function, vrs.len(), n_values)?;
-        for &vr in vrs {
-            self.variable(function, vr, base, wanted, accept)?;
-        }
-        Ok(())
-    }
-
-    fn call_get<T>(
-        &mut self,
-        function: &str,
-        vrs: &[u32],
-        values: &mut [T],
-        get: impl Fn(&M, &[u32], &mut [T]) -> ModelResult,
-    ) -> fmi3Status {
-        if vrs.is_empty() {
-            return fmi3OK;
-        }
-        match get(&self.model, vrs, values) {
-            Ok(()) => fmi3OK,
-            Err(e) => self.model_failure(function, e),
-        }
+        self.core.get_string("fmi3GetString", allowed::GET, vrs, values)
     }
 
     // ---------------------------------------------------------------- set
@@ -645,9 +444,7 @@ impl<M: Model> Instance<M> {
         )
     }
 
-    /// One `fmi3Set*`: the state check, the counts, then for every value reference its
-    /// variable, whether it may be set now and whether the value passes the table's checks;
-    /// only then one call of the model for the whole slice, so that a refused value sets nothing.
+    /// One `fmi3Set*` (`fmi_model::instance::Core::set_with`: a refused value sets nothing).
     #[allow(clippy::too_many_arguments)]
     fn set_with<T: CheckedValue>(
         &mut self,
@@ -659,29 +456,8 @@ impl<M: Model> Instance<M> {
         values: &[T],
         set: impl Fn(&mut M, &[u32], &[T]) -> ModelResult,
     ) -> fmi3Status {
-        let outcome = (|| {
-            self.enter(function, allowed::SET)?;
-            self.check_counts(function, vrs.len(), values.len())?;
-            for (&vr, value) in vrs.iter().zip(values) {
-                let var = self.variable(function, vr, base, wanted, accept)?;
-                self.check_settable(function, var)?;
-                if let Err(reason) = value.check(var, self.set_phase()) {
-                    return Err(self.fail(fmi3Error, &format!("{function}: {reason}")));
-                }
-                if self.logger.logs_all() {
-                    self.logger
-                        .log(fmi3OK, "logAll", &format!("{function}: {} = {value:?}", var.name));
-                }
-            }
-            if vrs.is_empty() {
-                return Ok(fmi3OK);
-            }
-            match set(&mut self.model, vrs, values) {
-                Ok(()) => Ok(fmi3OK),
-                Err(e) => Err(self.model_failure(function, e)),
-            }
-        })();
-        Self::finish(outcome)
+        self.core
+            .set_with(function, allowed::SET, base, wanted, accept, vrs, values, set)
     }
 
     // ---------------------------------------------------------------- Co-Simulation
@@ -707,25 +483,7 @@ impl<M: Model> Instance<M> {
                 );
                 return Err(self.fail(fmi3Error, &m));
             }
-            if !(h.is_finite() && h > 0.0) {
-                let m = format!("{F}: communicationStepSize {h} must be a positive finite number");
-                return Err(self.fail(fmi3Error, &m));
-            }
-            let tolerance = TIME_TOLERANCE * self.time.abs().max(h).max(1.0);
-            if !t.is_finite() || (t - self.time).abs() > tolerance {
-                let m = format!(
-                    "{F}: currentCommunicationPoint {t} does not match the end of the previous step {} \
-                     (FMU state not restored?)",
-                    self.time
-                );
-                return Err(self.fail(fmi3Error, &m));
-            }
-            if let Some(stop) = self.stop_time
-                && t + h > stop + tolerance
-            {
-                let m = format!("{F}: step to {} goes beyond the stopTime {stop}", t + h);
-                return Err(self.fail(fmi3Error, &m));
-            }
+            self.check_step(F, t, h)?;
             let mut log = Log::default();
             let result = self.model.do_step(t, h, &mut log);
             let status = self.flush(log);
@@ -736,27 +494,17 @@ impl<M: Model> Instance<M> {
             if outcome.is_complete() {
                 self.time = t + h;
                 report.last_successful_time = self.time;
-                self.check_outputs_finite()?;
+                self.check_outputs_finite(F)?;
                 return Ok(status);
             }
             let reached = outcome.last_successful_time;
-            if !(reached.is_finite() && reached >= t && reached <= t + h) {
-                let m = format!(
-                    "{F}: the model reports reaching t = {reached}, outside the step [{t}, {}]",
-                    t + h
-                );
-                return Err(self.fail(fmi3Error, &m));
-            }
+            self.check_reached(F, t, h, reached)?;
             self.time = reached;
             report.last_successful_time = reached;
             report.terminate_simulation = outcome.terminate;
             if outcome.terminate {
                 self.terminated = true;
-                self.logger.log(
-                    fmi3OK,
-                    "logEvents",
-                    &format!("{F}: the model ends the simulation at t = {reached}"),
-                );
+                self.event(&format!("{F}: the model ends the simulation at t = {reached}"));
             }
             let early = outcome.early_return || reached < t + h;
             if early && !self.early_return_allowed {
@@ -770,29 +518,7 @@ impl<M: Model> Instance<M> {
             report.early_return = early;
             Ok(status)
         })();
-        Self::finish(outcome)
-    }
-
-    /// A step never returns OK with non-finite outputs.
-    fn check_outputs_finite(&mut self) -> Result<(), fmi3Status> {
-        for var in M::info().variables {
-            if var.causality != Causality::Output || var.base_type() != BaseType::Real {
-                continue;
-            }
-            let mut v = [0.0];
-            match self.model.get_float64(&[var.value_reference], &mut v) {
-                Ok(()) if v[0].is_finite() => {}
-                Ok(()) => {
-                    let m = format!(
-                        "fmi3DoStep: output '{}' is {} at t = {}",
-                        var.name, v[0], self.time
-                    );
-                    return Err(self.fail(fmi3Error, &m));
-                }
-                Err(e) => return Err(self.model_failure("fmi3DoStep", e)),
-            }
-        }
-        Ok(())
+        fold(outcome)
     }
 
     /// `fmi3EnterEventMode` on a Co-Simulation instance: Event Mode is not offered.
@@ -806,9 +532,6 @@ impl<M: Model> Instance<M> {
     }
 }
 
-fn is_real(t: &VarType) -> bool {
-    matches!(t, VarType::Real { .. })
-}
 fn is_integer(t: &VarType) -> bool {
     matches!(t, VarType::Integer { .. })
 }

@@ -4,11 +4,10 @@
 //! states, then one call of [`ContinuousModel`] or [`Jacobian`].
 
 use fmi3_sys::*;
-use model_description::{BaseType, Causality, VarType};
 
 use crate::instance::Instance;
-use crate::state::{Interface, State, StateMask, allowed};
-use crate::{ContinuousModel, Jacobian, Log, Model, ModelResult};
+use crate::state::{Interface, allowed};
+use crate::{ContinuousModel, Jacobian, Model};
 
 /// What `fmi3UpdateDiscreteStates` reports besides its status.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -20,41 +19,7 @@ pub struct UpdateReport {
     pub next_event_time: Option<f64>,
 }
 
-#[derive(Clone, Copy)]
-enum Counted {
-    States,
-    EventIndicators,
-}
-
 impl<M: Model> Instance<M> {
-    fn enter_me(
-        &mut self,
-        function: &str,
-        mask: StateMask,
-        n: Option<(usize, Counted)>,
-    ) -> Result<(), fmi3Status> {
-        self.require(function, Interface::ModelExchange)?;
-        self.enter(function, mask)?;
-        if let Some((given, counted)) = n {
-            let (expected, what, arg) = match counted {
-                Counted::States => (self.nx, "continuous states", "nContinuousStates"),
-                Counted::EventIndicators => (self.nz, "event indicators", "nEventIndicators"),
-            };
-            if given != expected {
-                let m = format!("{function}: {arg} = {given}, this FMU has {expected} {what}");
-                return Err(self.fail(fmi3Error, &m));
-            }
-        }
-        Ok(())
-    }
-
-    fn finish_me(&mut self, function: &str, result: ModelResult) -> fmi3Status {
-        match result {
-            Ok(()) => fmi3OK,
-            Err(e) => self.model_failure(function, e),
-        }
-    }
-
     /// `fmi3GetNumberOfContinuousStates` (both interfaces may ask; Co-Simulation has the same
     /// states inside).
     pub fn get_number_of_continuous_states(&mut self, n: &mut usize) -> fmi3Status {
@@ -85,142 +50,64 @@ impl<M: Model> Instance<M> {
     }
 }
 
+/// The Model Exchange functions are `fmi_model::instance::Core`'s, with the FMI 3.0 names,
+/// masks and event-report shape given here.
 impl<M: ContinuousModel> Instance<M> {
     pub fn set_time(&mut self, time: f64) -> fmi3Status {
-        const F: &str = "fmi3SetTime";
-        if let Err(s) = self.enter_me(F, allowed::SET_TIME, None) {
-            return s;
-        }
-        if !time.is_finite() {
-            return self.fail(fmi3Error, &format!("{F}: time {time} is not finite"));
-        }
-        let result = self.model.set_time(time);
-        if result.is_ok() {
-            self.time = time;
-        }
-        self.finish_me(F, result)
+        self.core.set_time("fmi3SetTime", allowed::SET_TIME, time)
     }
 
     pub fn set_continuous_states(&mut self, x: &[f64]) -> fmi3Status {
-        const F: &str = "fmi3SetContinuousStates";
-        if let Err(s) = self.enter_me(
-            F,
-            allowed::SET_CONTINUOUS_STATES,
-            Some((x.len(), Counted::States)),
-        ) {
-            return s;
-        }
-        if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            let name = state_variable::<M>(i).map_or("?", |v| v.name);
-            return self.fail(
-                fmi3Error,
-                &format!("{F}: continuousStates[{i}] ({name}) = {v} is not finite"),
-            );
-        }
-        let result = self.model.set_continuous_states(x);
-        self.finish_me(F, result)
+        self.core
+            .set_continuous_states("fmi3SetContinuousStates", allowed::SET_CONTINUOUS_STATES, x)
     }
 
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> fmi3Status {
-        const F: &str = "fmi3GetContinuousStates";
-        if let Err(s) = self.enter_me(
-            F,
-            allowed::GET_CONTINUOUS_STATES,
-            Some((x.len(), Counted::States)),
-        ) {
-            return s;
-        }
-        let result = self.model.continuous_states(x);
-        self.finish_me(F, result)
+        self.core
+            .get_continuous_states("fmi3GetContinuousStates", allowed::GET_CONTINUOUS_STATES, x)
     }
 
     /// `fmi3GetContinuousStateDerivatives`: a non-finite derivative is `fmi3Discard`, naming it.
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> fmi3Status {
-        const F: &str = "fmi3GetContinuousStateDerivatives";
-        if let Err(s) = self.enter_me(F, allowed::GET_DERIVATIVES, Some((dx.len(), Counted::States))) {
-            return s;
-        }
-        if let Err(e) = self.model.derivatives(dx) {
-            return self.model_failure(F, e);
-        }
-        if let Some((i, v)) = dx.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            let name = derivative_variable::<M>(i).map_or("?", |v| v.name);
-            let m = format!("{F}: derivative {i} ({name}) is {v} at t = {}", self.time);
-            return self.fail(fmi3Discard, &m);
-        }
-        fmi3OK
+        self.core
+            .get_derivatives("fmi3GetContinuousStateDerivatives", allowed::GET_DERIVATIVES, dx)
     }
 
     pub fn get_event_indicators(&mut self, z: &mut [f64]) -> fmi3Status {
-        const F: &str = "fmi3GetEventIndicators";
-        if let Err(s) = self.enter_me(
-            F,
-            allowed::GET_EVENT_INDICATORS,
-            Some((z.len(), Counted::EventIndicators)),
-        ) {
-            return s;
-        }
-        let result = if z.is_empty() {
-            Ok(())
-        } else {
-            self.model.event_indicators(z)
-        };
-        self.finish_me(F, result)
+        self.core
+            .get_event_indicators("fmi3GetEventIndicators", allowed::GET_EVENT_INDICATORS, z)
     }
 
     pub fn get_nominals_of_continuous_states(&mut self, nominals: &mut [f64]) -> fmi3Status {
-        const F: &str = "fmi3GetNominalsOfContinuousStates";
-        if let Err(s) = self.enter_me(F, allowed::GET_NOMINALS, Some((nominals.len(), Counted::States))) {
-            return s;
-        }
-        let result = self.model.nominals_of_continuous_states(nominals);
-        self.finish_me(F, result)
+        self.core.get_nominals_of_continuous_states(
+            "fmi3GetNominalsOfContinuousStates",
+            allowed::GET_NOMINALS,
+            nominals,
+        )
     }
 
     /// `fmi3EnterEventMode` (Model Exchange: from Continuous-Time Mode).
     pub fn enter_event_mode(&mut self) -> fmi3Status {
-        const F: &str = "fmi3EnterEventMode";
         if self.interface == Interface::CoSimulation {
             return self.enter_event_mode_co_simulation();
         }
-        if let Err(s) = self.enter_me(F, allowed::ENTER_EVENT_MODE, None) {
-            return s;
-        }
-        match self.model.enter_event_mode() {
-            Ok(()) => {
-                self.state = State::EventMode;
-                fmi3OK
-            }
-            Err(e) => self.model_failure(F, e),
-        }
+        self.core
+            .enter_event_mode("fmi3EnterEventMode", allowed::ENTER_EVENT_MODE)
     }
 
     /// `fmi3UpdateDiscreteStates` from [`ContinuousModel::update_discrete_states`].
     pub fn update_discrete_states(&mut self, report: &mut UpdateReport) -> fmi3Status {
-        const F: &str = "fmi3UpdateDiscreteStates";
         *report = UpdateReport::default();
         if self.interface == Interface::CoSimulation {
             return self.update_discrete_states_unsupported();
         }
-        if let Err(s) = self.enter_me(F, allowed::UPDATE_DISCRETE_STATES, None) {
-            return s;
-        }
-        let mut log = Log::default();
-        let result = self.model.update_discrete_states(&mut log);
-        let status = self.flush(log);
-        let update = match result {
-            Ok(update) => update,
-            Err(e) => return self.model_failure(F, e),
-        };
-        if let Some(t) = update.next_event_time
-            && !(t.is_finite() && t >= self.time)
+        let (update, status) = match self
+            .core
+            .update_discrete_states("fmi3UpdateDiscreteStates", allowed::UPDATE_DISCRETE_STATES)
         {
-            let m = format!(
-                "{F}: the model's next time event t = {t} is not a finite time at or after t = {}",
-                self.time
-            );
-            return self.fail(fmi3Error, &m);
-        }
+            Ok(done) => done,
+            Err(s) => return s,
+        };
         *report = UpdateReport {
             discrete_states_need_update: update.needs_update,
             terminate_simulation: update.terminate,
@@ -228,24 +115,12 @@ impl<M: ContinuousModel> Instance<M> {
             values_changed: update.states_changed,
             next_event_time: update.next_event_time,
         };
-        if update.terminate {
-            self.terminated = true;
-            self.logger.log(
-                fmi3OK,
-                "logEvents",
-                &format!("{F}: the model ends the simulation at t = {}", self.time),
-            );
-        }
         status
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> fmi3Status {
-        const F: &str = "fmi3EnterContinuousTimeMode";
-        if let Err(s) = self.enter_me(F, allowed::ENTER_CONTINUOUS_TIME_MODE, None) {
-            return s;
-        }
-        self.state = State::ContinuousTimeMode;
-        fmi3OK
+        self.core
+            .enter_continuous_time_mode("fmi3EnterContinuousTimeMode", allowed::ENTER_CONTINUOUS_TIME_MODE)
     }
 
     pub fn completed_integrator_step(
@@ -253,38 +128,18 @@ impl<M: ContinuousModel> Instance<M> {
         enter_event_mode: &mut bool,
         terminate: &mut bool,
     ) -> fmi3Status {
-        const F: &str = "fmi3CompletedIntegratorStep";
-        if let Err(s) = self.enter_me(F, allowed::COMPLETED_INTEGRATOR_STEP, None) {
-            return s;
-        }
-        match self.model.completed_integrator_step() {
+        match self
+            .core
+            .completed_integrator_step("fmi3CompletedIntegratorStep", allowed::COMPLETED_INTEGRATOR_STEP)
+        {
             Ok(step_event) => {
                 *enter_event_mode = step_event;
                 *terminate = false;
                 fmi3OK
             }
-            Err(e) => self.model_failure(F, e),
+            Err(s) => s,
         }
     }
-}
-
-/// The `i`-th state derivative of the table.
-fn derivative_variable<M: Model>(i: usize) -> Option<&'static model_description::ScalarVariable> {
-    M::info()
-        .variables
-        .iter()
-        .filter(|v| v.derivative_of.is_some())
-        .nth(i)
-}
-
-/// The `i`-th continuous state: the variable the `i`-th derivative names.
-fn state_variable<M: Model>(i: usize) -> Option<&'static model_description::ScalarVariable> {
-    let state = derivative_variable::<M>(i)?.derivative_of?;
-    M::info().variable(state, BaseType::Real)
-}
-
-fn is_state<M: Model>(vr: u32) -> bool {
-    M::info().variables.iter().any(|d| d.derivative_of == Some(vr))
 }
 
 /// Forward or reverse mode.
@@ -364,31 +219,14 @@ impl<M: Jacobian> Instance<M> {
             );
             return self.fail(fmi3Error, &m);
         }
-        let is_real = |t: &VarType| matches!(t, VarType::Real { .. });
         for &vr in unknowns {
-            let var = match self.variable(function, vr, BaseType::Real, "Float64", is_real) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            if var.causality != Causality::Output && var.derivative_of.is_none() {
-                let m = format!(
-                    "{function}: unknown '{}' (vr {vr}) is neither an output nor a state derivative",
-                    var.name
-                );
-                return self.fail(fmi3Error, &m);
+            if let Err(s) = self.check_unknown(function, vr) {
+                return s;
             }
         }
         for &vr in knowns {
-            let var = match self.variable(function, vr, BaseType::Real, "Float64", is_real) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            if var.causality != Causality::Input && !is_state::<M>(vr) {
-                let m = format!(
-                    "{function}: known '{}' (vr {vr}) is neither an input nor a continuous state",
-                    var.name
-                );
-                return self.fail(fmi3Error, &m);
+            if let Err(s) = self.check_known(function, vr) {
+                return s;
             }
         }
         if let Some((i, v)) = seed.iter().enumerate().find(|(_, v)| !v.is_finite()) {

@@ -5,21 +5,7 @@
 //! structural parameters that no table here declares (`fmi3EnterConfigurationMode` is refused
 //! with that reason).
 
-/// The interface an instance was created for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum Interface {
-    CoSimulation,
-    ModelExchange,
-}
-
-impl Interface {
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::CoSimulation => "Co-Simulation",
-            Self::ModelExchange => "Model Exchange",
-        }
-    }
-}
+pub use fmi_model::instance::Interface;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum State {
@@ -38,12 +24,12 @@ pub enum State {
     Fatal,
 }
 
-impl State {
-    const fn bit(self) -> u16 {
-        1 << (self as u16)
+impl fmi_model::instance::States for State {
+    fn index(self) -> u16 {
+        self as u16
     }
 
-    pub const fn name(self) -> &'static str {
+    fn name(self) -> &'static str {
         match self {
             Self::Instantiated => "Instantiated",
             Self::ConfigurationMode => "Configuration Mode",
@@ -59,24 +45,7 @@ impl State {
 }
 
 /// A set of states in which a function may be called.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct StateMask(u16);
-
-impl StateMask {
-    const fn of(states: &[State]) -> Self {
-        let mut bits = 0;
-        let mut i = 0;
-        while i < states.len() {
-            bits |= states[i].bit();
-            i += 1;
-        }
-        Self(bits)
-    }
-
-    pub const fn allows(self, state: State) -> bool {
-        self.0 & state.bit() != 0
-    }
-}
+pub type StateMask = fmi_model::instance::StateMask<State>;
 
 use State::*;
 
@@ -84,9 +53,10 @@ use State::*;
 /// instance of the other before their mask is asked.
 pub mod allowed {
     use super::*;
+    use fmi_model::state_mask;
 
     /// Every state but Fatal (fmi3FreeInstance is legal in every state and has no mask).
-    pub const ANY_BUT_FATAL: StateMask = StateMask::of(&[
+    pub const ANY_BUT_FATAL: StateMask = state_mask![
         Instantiated,
         ConfigurationMode,
         InitializationMode,
@@ -95,11 +65,11 @@ pub mod allowed {
         ContinuousTimeMode,
         Terminated,
         Error,
-    ]);
+    ];
     pub const SET_DEBUG_LOGGING: StateMask = ANY_BUT_FATAL;
     pub const RESET: StateMask = ANY_BUT_FATAL;
     /// fmi3GetFMUState … fmi3DeserializeFMUState.
-    pub const FMU_STATE: StateMask = StateMask::of(&[
+    pub const FMU_STATE: StateMask = state_mask![
         Instantiated,
         InitializationMode,
         StepMode,
@@ -107,14 +77,14 @@ pub mod allowed {
         ContinuousTimeMode,
         Terminated,
         Error,
-    ]);
-    pub const ENTER_CONFIGURATION_MODE: StateMask = StateMask::of(&[Instantiated, StepMode, EventMode]);
-    pub const EXIT_CONFIGURATION_MODE: StateMask = StateMask::of(&[ConfigurationMode]);
-    pub const ENTER_INITIALIZATION_MODE: StateMask = StateMask::of(&[Instantiated]);
-    pub const EXIT_INITIALIZATION_MODE: StateMask = StateMask::of(&[InitializationMode]);
-    pub const TERMINATE: StateMask = StateMask::of(&[StepMode, EventMode, ContinuousTimeMode]);
+    ];
+    pub const ENTER_CONFIGURATION_MODE: StateMask = state_mask![Instantiated, StepMode, EventMode];
+    pub const EXIT_CONFIGURATION_MODE: StateMask = state_mask![ConfigurationMode];
+    pub const ENTER_INITIALIZATION_MODE: StateMask = state_mask![Instantiated];
+    pub const EXIT_INITIALIZATION_MODE: StateMask = state_mask![InitializationMode];
+    pub const TERMINATE: StateMask = state_mask![StepMode, EventMode, ContinuousTimeMode];
     /// fmi3Get{Float64, Int32, …}: Error for debugging (§3.2.2 of FMI 3.0: "may be called").
-    pub const GET: StateMask = StateMask::of(&[
+    pub const GET: StateMask = state_mask![
         ConfigurationMode,
         InitializationMode,
         StepMode,
@@ -122,52 +92,52 @@ pub mod allowed {
         ContinuousTimeMode,
         Terminated,
         Error,
-    ]);
+    ];
     /// fmi3Set*: which variables may be set is decided per variable (causality, variability,
     /// initial, state); in Continuous-Time Mode only continuous inputs.
-    pub const SET: StateMask = StateMask::of(&[
+    pub const SET: StateMask = state_mask![
         Instantiated,
         ConfigurationMode,
         InitializationMode,
         StepMode,
         EventMode,
         ContinuousTimeMode,
-    ]);
-    pub const PARTIAL_DERIVATIVE: StateMask = StateMask::of(&[
+    ];
+    pub const PARTIAL_DERIVATIVE: StateMask = state_mask![
         InitializationMode,
         StepMode,
         EventMode,
         ContinuousTimeMode,
         Terminated,
         Error,
-    ]);
-    pub const ENTER_EVENT_MODE: StateMask = StateMask::of(&[StepMode, ContinuousTimeMode]);
-    pub const UPDATE_DISCRETE_STATES: StateMask = StateMask::of(&[EventMode]);
+    ];
+    pub const ENTER_EVENT_MODE: StateMask = state_mask![StepMode, ContinuousTimeMode];
+    pub const UPDATE_DISCRETE_STATES: StateMask = state_mask![EventMode];
     pub const EVALUATE_DISCRETE_STATES: StateMask =
-        StateMask::of(&[InitializationMode, StepMode, EventMode, ContinuousTimeMode]);
+        state_mask![InitializationMode, StepMode, EventMode, ContinuousTimeMode];
     pub const VARIABLE_DEPENDENCIES: StateMask = ANY_BUT_FATAL;
 
     // Co-Simulation only.
-    pub const DO_STEP: StateMask = StateMask::of(&[StepMode]);
-    pub const ENTER_STEP_MODE: StateMask = StateMask::of(&[EventMode]);
-    pub const GET_OUTPUT_DERIVATIVES: StateMask = StateMask::of(&[StepMode, Terminated, Error]);
+    pub const DO_STEP: StateMask = state_mask![StepMode];
+    pub const ENTER_STEP_MODE: StateMask = state_mask![EventMode];
+    pub const GET_OUTPUT_DERIVATIVES: StateMask = state_mask![StepMode, Terminated, Error];
 
     // Model Exchange only.
-    pub const ENTER_CONTINUOUS_TIME_MODE: StateMask = StateMask::of(&[EventMode]);
-    pub const COMPLETED_INTEGRATOR_STEP: StateMask = StateMask::of(&[ContinuousTimeMode]);
-    pub const SET_TIME: StateMask = StateMask::of(&[EventMode, ContinuousTimeMode]);
-    pub const SET_CONTINUOUS_STATES: StateMask = StateMask::of(&[ContinuousTimeMode]);
-    pub const GET_CONTINUOUS_STATES: StateMask = StateMask::of(&[
+    pub const ENTER_CONTINUOUS_TIME_MODE: StateMask = state_mask![EventMode];
+    pub const COMPLETED_INTEGRATOR_STEP: StateMask = state_mask![ContinuousTimeMode];
+    pub const SET_TIME: StateMask = state_mask![EventMode, ContinuousTimeMode];
+    pub const SET_CONTINUOUS_STATES: StateMask = state_mask![ContinuousTimeMode];
+    pub const GET_CONTINUOUS_STATES: StateMask = state_mask![
         InitializationMode,
         EventMode,
         ContinuousTimeMode,
         Terminated,
         Error,
-    ]);
+    ];
     pub const GET_EVENT_INDICATORS: StateMask = GET_CONTINUOUS_STATES;
     pub const GET_DERIVATIVES: StateMask = GET_CONTINUOUS_STATES;
     pub const GET_NOMINALS: StateMask =
-        StateMask::of(&[Instantiated, EventMode, ContinuousTimeMode, Terminated, Error]);
+        state_mask![Instantiated, EventMode, ContinuousTimeMode, Terminated, Error];
     pub const GET_NUMBER_OF: StateMask = ANY_BUT_FATAL;
 }
 

@@ -19,7 +19,7 @@
 
 use std::cell::Cell;
 
-use fmi2::{Log, Model, ModelError, ModelResult, StepOutcome};
+use fmi_model::{Log, Model, ModelError, ModelResult, StepOutcome};
 use model_description::ModelInfo;
 use serde::{Deserialize, Serialize};
 

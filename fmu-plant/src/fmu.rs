@@ -17,7 +17,7 @@
 use std::borrow::Cow;
 use std::cell::{Cell, OnceCell};
 
-use fmi2::{
+use fmi_model::{
     ContinuousModel, DiscreteStatesUpdate, Jacobian, Log, Model, ModelError, ModelResult, StepOutcome,
 };
 use model_description::ModelInfo;

@@ -1,6 +1,6 @@
 //! EHRA plant model: the electro-hydraulic rotary actuator of SPEC §1 as plain, safe Rust
 //! (pump, chambers, check and relief valves, friction, payload, end stops, sensors), its own
-//! adaptive solver, its FMI variable table and its [`fmi2::Model`] implementation.
+//! adaptive solver, its FMI variable table and its [`fmi_model::Model`] implementation.
 //!
 //! In-process use goes through [`Plant`]; the FMU goes through [`PlantFmu`].
 //!

@@ -4,7 +4,7 @@
 
 use ehra_plant_model::variables::{INFO, vr};
 use ehra_plant_model::{PlantFmu, PlantParams, dynamics};
-use fmi2::{Log, Model, OneValue, Severity};
+use fmi_model::{Log, Model, OneValue, Severity};
 use model_description::{Causality, Dependencies, VarType};
 
 /// What the adapter does right after `new()`: every parameter and input gets its start value.

@@ -5,7 +5,7 @@
 
 use ehra_plant_model::PlantFmu;
 use ehra_plant_model::variables::{INFO, vr};
-use fmi2::{ContinuousModel, Jacobian, Log, Model, OneValue};
+use fmi_model::{ContinuousModel, Jacobian, Log, Model, OneValue};
 use model_description::{Causality, VarType};
 
 fn initialised(configure: impl FnOnce(&mut PlantFmu)) -> PlantFmu {

@@ -18,7 +18,7 @@
 //! `cargo xtask package` writes
 //! `target/test-fmu/bouncing_ball.fmu` (not shipped).
 
-use fmi2::{
+use fmi_model::{
     ContinuousModel, DiscreteStatesUpdate, Jacobian, Log, Model, ModelError, ModelResult, StepOutcome,
 };
 use model_description::{
@@ -298,7 +298,7 @@ impl Model for BouncingBall {
         }
     }
 
-    fmi2::scalar_accessors! {
+    fmi_model::scalar_accessors! {
         Float64 => get_real, set_real;
         Int32 => get_integer, set_integer;
     }

@@ -11,7 +11,7 @@
 //!
 //! The tests package them into `.fmu` archives themselves (see `harness/tests/hardening_faults.rs`).
 
-use fmi2::{Log, Model, ModelError, ModelResult, StepOutcome};
+use fmi_model::{Log, Model, ModelError, ModelResult, StepOutcome};
 use model_description::{
     DefaultExperiment, ModelCapabilities, ModelInfo, STANDARD_LOG_CATEGORIES, ScalarVariable as V,
 };
@@ -131,7 +131,7 @@ impl Model for FaultFmu {
             time: 0.0,
         }
     }
-    fmi2::scalar_accessors! {
+    fmi_model::scalar_accessors! {
         Float64 => get_real, set_real;
         Int32 => get_integer, set_integer;
     }
@@ -228,7 +228,7 @@ mod tests {
         assert!(e.message.contains("injected fmi2Error at t = 0.5"), "{e}");
         m.set_integer(vr::FAULT_KIND, kind::DISCARD).unwrap();
         let e = m.do_step(0.5, 0.01, &mut Log::default()).unwrap_err();
-        assert_eq!(e.severity, fmi2::Severity::Discard);
+        assert_eq!(e.severity, fmi_model::Severity::Discard);
         m.set_integer(vr::FAULT_KIND, kind::PERCENT_MESSAGE).unwrap();
         let mut log = Log::default();
         assert!(m.do_step(0.5, 0.01, &mut log).is_err());
