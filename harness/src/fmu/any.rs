@@ -7,8 +7,9 @@ use std::sync::Arc;
 
 use anyhow::Result;
 
-use super::instance::{Fmu, FmuState, Instance};
+use super::instance::{FmuState, Instance};
 use super::instance3::{Fmu3State, Instance3};
+use super::loaded::Fmu;
 use super::model_description::{FmiVersion, ModelDescription, Value, VarType};
 use super::slave::{Failure, FmiCallError, Slave, StepOutcome};
 

@@ -1,7 +1,9 @@
 //! The FMI 3.0 Co-Simulation implementation of [`Slave`]: [`Instance3`], beside the FMI 2.0
-//! [`super::Instance`]. Every C call goes through [`Instance3::call`], the one call point, which
-//! reads the call's entry of [`super::call::v3`] (its name, the states it is legal in, how its
-//! status is judged) exactly as the FMI 2.0 call point reads [`super::call`].
+//! [`super::Instance`]: the FMI 3.0 [`Api`] of the generic slave ([`super::generic`], with the one
+//! call point, which reads the call's entry of [`super::call::v3`] as it reads [`super::call`] for
+//! FMI 2.0). Here are only the calls through the FMI 3.0 function table, each with its
+//! `// SAFETY:` reason, and what only FMI 3.0 does: the experiment passed to
+//! fmi3EnterInitializationMode, the step's outputs, the types FMI 2.0 does not have.
 //!
 //! How the master uses FMI 3.0 (FMI 3.0.2 §4): `fmi3InstantiateCoSimulation` with
 //! `eventModeUsed = false` and `earlyReturnAllowed = false`, no intermediate variables and no
@@ -14,44 +16,32 @@
 //! as for FMI 2.0. The experiment (`setup_experiment`) is kept and passed to
 //! `fmi3EnterInitializationMode` (FMI 3.0 has no fmi3SetupExperiment).
 
-use std::ffi::{CStr, CString};
+use std::ffi::{CString, c_char};
 use std::sync::Arc;
 
 use anyhow::{Context, Result, anyhow, bail};
 use fmi3_sys::loader::Fmi3Library;
 use fmi3_sys::*;
 
-use super::call::{self, Call, Judge, State, v3};
-use super::instance::Fmu;
+use super::call::{self, State, v3};
+use super::generic::{Api, Calls, FmuStateOf, GenericInstance, Handle};
+use super::loaded::{Fmu, Library};
 use super::logger::LoggerEnv;
-use super::model_description::{ModelDescription, Value, VarType};
+use super::model_description::{Value, VarType};
 use super::slave::{Failure, FmiCallError, Slave, StepOutcome};
 
-/// A recorded FMU state (`fmi3FMUState`) of an [`Instance3`].
-pub struct Fmu3State(fmi3FMUState);
-
-impl Default for Fmu3State {
-    fn default() -> Self {
-        Self(std::ptr::null_mut())
-    }
-}
+/// FMI 3.0, as the generic slave sees it.
+pub enum V3 {}
 
 /// An instance of an FMI 3.0 Co-Simulation FMU; terminated and freed on drop.
-pub struct Instance3 {
-    fmu: Arc<Fmu>,
-    name: String,
-    instance: fmi3Instance,
-    state: State,
-    time: f64,
-    /// The experiment recorded by `setup_experiment`: tolerance, start, stop.
-    experiment: (Option<f64>, f64, Option<f64>),
-    // Must outlive `instance` (the FMU keeps a pointer to it): dropped after Drop::drop.
-    env: Box<LoggerEnv>,
-}
+pub type Instance3 = GenericInstance<V3>;
 
-// SAFETY: an FMI 3.0 instance may be moved between threads as long as it is used by one thread at
-// a time (`&mut self` on every call ensures that). The logger environment is Sync (a Mutex).
-unsafe impl Send for Instance3 {}
+/// A recorded FMU state (`fmi3FMUState`) of an [`Instance3`].
+pub type Fmu3State = FmuStateOf<V3>;
+
+/// The experiment recorded by `setup_experiment`: tolerance, start, stop (FMI 3.0 has no
+/// fmi3SetupExperiment: it is passed to fmi3EnterInitializationMode).
+type Experiment = (Option<f64>, f64, Option<f64>);
 
 /// A bool the FMU writes: read as a byte, so that no byte value can be an invalid Rust `bool`.
 fn flag_ptr(b: &mut u8) -> *mut fmi3Boolean {
@@ -61,9 +51,9 @@ fn flag_ptr(b: &mut u8) -> *mut fmi3Boolean {
 impl Instance3 {
     /// `fmi3InstantiateCoSimulation` with the description's instantiation token.
     pub fn new(fmu: Arc<Fmu>, name: &str, logging_on: bool) -> Result<Self> {
-        let lib = match fmu.loaded()? {
-            super::instance::Library::V3(lib) => lib,
-            super::instance::Library::V2(_) => bail!(
+        let lib = match fmu.library_table()? {
+            Library::V3(lib) => lib,
+            Library::V2(_) => bail!(
                 "{} is an FMI 2.0 FMU: instantiate it as an FMI 2.0 slave",
                 fmu.source().display()
             ),
@@ -107,111 +97,7 @@ impl Instance3 {
                 md.guid
             );
         }
-        Ok(Self {
-            fmu,
-            name: name.to_string(),
-            instance,
-            state: State::Instantiated,
-            time: 0.0,
-            experiment: (None, 0.0, None),
-            env,
-        })
-    }
-
-    /// The one call point (see the module doc and [`super::Instance`]'s, which it mirrors): a call
-    /// illegal in the current state is refused without reaching the FMU; otherwise `f` makes the
-    /// C call, which is traced, and its status is judged by `call.judge`.
-    #[inline]
-    fn call(
-        &mut self,
-        call: &Call,
-        f: impl FnOnce(&Fmi3Library, fmi3Instance) -> fmi3Status,
-    ) -> Result<fmi3Status, FmiCallError> {
-        if !call.allows(self.state) {
-            return Err(self.refused(call));
-        }
-        let status = f(self.fmu.library3(), self.instance);
-        log::trace!(
-            "{}(\"{}\") at t = {} s: {}",
-            call.name,
-            self.name,
-            self.time,
-            status_name(status)
-        );
-        match status {
-            fmi3_sys::fmi3OK => Ok(status),
-            fmi3_sys::fmi3Warning => {
-                log::warn!(
-                    "{} on \"{}\" at t = {} s returned fmi3Warning{}",
-                    call.name,
-                    self.name,
-                    self.time,
-                    self.env
-                        .last_message()
-                        .map(|m| format!(": {m}"))
-                        .unwrap_or_default()
-                );
-                Ok(status)
-            }
-            _ => self.judge_bad(call, status),
-        }
-    }
-
-    #[cold]
-    fn judge_bad(&mut self, call: &Call, status: fmi3Status) -> Result<fmi3Status, FmiCallError> {
-        if status == fmi3Fatal {
-            self.state = State::Fatal;
-            log::error!(
-                "{} on \"{}\" returned fmi3Fatal: the instance accepts no further call",
-                call.name,
-                self.name
-            );
-            return Err(self.call_error(call.name, status));
-        }
-        match call.judge {
-            Judge::Step if status == fmi3Discard => Ok(status),
-            Judge::Lenient => Ok(status),
-            Judge::Strict | Judge::Step => {
-                self.state = State::Error;
-                Err(self.call_error(call.name, status))
-            }
-        }
-    }
-
-    #[cold]
-    fn refused(&self, call: &Call) -> FmiCallError {
-        let why = if self.state == State::Fatal {
-            "the instance returned fmi3Fatal earlier, after which the standard allows no call".to_string()
-        } else {
-            format!(
-                "it is illegal in state {} (FMI 3.0.2 section 4.3.1, Co-Simulation state machine)",
-                self.state.describe()
-            )
-        };
-        self.refusal(call.name, why)
-    }
-
-    fn refusal(&self, function: &'static str, why: String) -> FmiCallError {
-        FmiCallError {
-            failure: Failure::Refused(why.into()),
-            ..self.call_error(function, fmi3Error)
-        }
-    }
-
-    fn call_error(&self, function: &'static str, status: fmi3Status) -> FmiCallError {
-        FmiCallError {
-            function,
-            instance: self.name.clone(),
-            time: self.time,
-            failure: Failure::Returned(call::status3(status)),
-            last_message: self.env.last_message(),
-            fmu: self
-                .fmu
-                .source()
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-        }
+        Ok(Self::from_parts(fmu, name, instance, (None, 0.0, None), env))
     }
 }
 
@@ -243,41 +129,157 @@ macro_rules! set_int {
     }};
 }
 
-impl Slave for Instance3 {
-    type State = Fmu3State;
+impl Api for V3 {
+    type Lib = Fmi3Library;
+    type Status = fmi3Status;
+    /// Bytes, not bools: the FMU may write any byte (fmi3Boolean is C's one-byte bool).
+    type Bool = u8;
+    type Extra = Experiment;
+    const OK: fmi3Status = fmi3OK;
+    const WARNING: fmi3Status = fmi3Warning;
+    const DISCARD: fmi3Status = fmi3Discard;
+    const ERROR: fmi3Status = fmi3Error;
+    const FATAL: fmi3Status = fmi3Fatal;
+    const PENDING: Option<fmi3Status> = None;
+    const FALSE: u8 = 0;
+    const TRUE: u8 = 1;
+    const PREFIX: &'static str = "fmi3";
+    const STATE_MACHINE: &'static str = "FMI 3.0.2 section 4.3.1, Co-Simulation state machine";
+    const CALLS: Calls = Calls {
+        exit_initialization_mode: &v3::EXIT_INITIALIZATION_MODE,
+        get_real: &v3::GET_FLOAT64,
+        set_real: &v3::SET_FLOAT64,
+        get_integer: &v3::GET_INT32,
+        set_integer: &v3::SET_INT32,
+        get_boolean: &v3::GET_BOOLEAN,
+        set_boolean: &v3::SET_BOOLEAN,
+        get_string: &v3::GET_STRING,
+        set_string: &v3::SET_STRING,
+        do_step: &v3::DO_STEP,
+        get_fmu_state: &v3::GET_FMU_STATE,
+        set_fmu_state: &v3::SET_FMU_STATE,
+        free_fmu_state: &v3::FREE_FMU_STATE,
+        serialized_fmu_state_size: &v3::SERIALIZED_FMU_STATE_SIZE,
+        serialize_fmu_state: &v3::SERIALIZE_FMU_STATE,
+        deserialize_fmu_state: &v3::DESERIALIZE_FMU_STATE,
+        terminate: &v3::TERMINATE,
+        terminate_on_drop: &v3::TERMINATE_ON_DROP,
+        reset: &v3::RESET,
+        free_instance: &v3::FREE_INSTANCE,
+    };
 
-    fn name(&self) -> &str {
-        &self.name
+    #[inline]
+    fn library(fmu: &Fmu) -> &Fmi3Library {
+        fmu.library3()
+    }
+    fn status(s: fmi3Status) -> super::slave::Status {
+        call::status3(s)
+    }
+    fn status_name(s: fmi3Status) -> &'static str {
+        status_name(s)
     }
 
-    fn model_description(&self) -> &ModelDescription {
-        self.fmu.model_description()
+    fn exit_initialization_mode(lib: &Fmi3Library, c: Handle) -> fmi3Status {
+        // SAFETY: live instance (the call point's contract).
+        unsafe { (lib.exit_initialization_mode)(c) }
     }
-
-    fn time(&self) -> f64 {
-        self.time
+    fn get_real(lib: &Fmi3Library, c: Handle, vrs: &[u32], out: &mut [f64]) -> fmi3Status {
+        // SAFETY: `out` has room for vrs.len() values, which is what the FMU writes.
+        unsafe { (lib.get_float64)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) }
+    }
+    fn set_real(lib: &Fmi3Library, c: Handle, vrs: &[u32], values: &[f64]) -> fmi3Status {
+        // SAFETY: both slices have vrs.len() elements; the FMU only reads them during the call.
+        unsafe { (lib.set_float64)(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len()) }
+    }
+    fn get_integer(lib: &Fmi3Library, c: Handle, vrs: &[u32], out: &mut [i32]) -> fmi3Status {
+        // SAFETY: as get_real.
+        unsafe { (lib.get_int32)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) }
+    }
+    fn set_integer(lib: &Fmi3Library, c: Handle, vrs: &[u32], values: &[i32]) -> fmi3Status {
+        // SAFETY: as set_real.
+        unsafe { (lib.set_int32)(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len()) }
+    }
+    fn get_boolean(lib: &Fmi3Library, c: Handle, vrs: &[u32], out: &mut [u8]) -> fmi3Status {
+        // SAFETY: `out` has vrs.len() one-byte slots (fmi3Boolean is C's one-byte bool), read back
+        // as bytes, so any byte the FMU writes is valid.
+        unsafe { (lib.get_boolean)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr().cast(), out.len()) }
+    }
+    fn set_boolean(lib: &Fmi3Library, c: Handle, vrs: &[u32], values: &[u8]) -> fmi3Status {
+        // SAFETY: as set_real; every byte is 0 or 1, a valid C bool.
+        unsafe { (lib.set_boolean)(c, vrs.as_ptr(), vrs.len(), values.as_ptr().cast(), values.len()) }
+    }
+    fn get_string(lib: &Fmi3Library, c: Handle, vrs: &[u32], out: &mut [*const c_char]) -> fmi3Status {
+        // SAFETY: `out` has room for vrs.len() pointers, which is what the FMU writes.
+        unsafe { (lib.get_string)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) }
+    }
+    fn set_string(lib: &Fmi3Library, c: Handle, vrs: &[u32], values: &[*const c_char]) -> fmi3Status {
+        // SAFETY: vrs.len() value references and as many NUL-terminated strings, which live
+        // across the call.
+        unsafe { (lib.set_string)(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len()) }
+    }
+    fn get_fmu_state(lib: &Fmi3Library, c: Handle, state: &mut Handle) -> fmi3Status {
+        // SAFETY: live instance; `state` is null or a state this instance returned earlier.
+        unsafe { (lib.get_fmu_state)(c, state) }
+    }
+    fn set_fmu_state(lib: &Fmi3Library, c: Handle, state: Handle) -> fmi3Status {
+        // SAFETY: live instance; the state was recorded by fmi3GetFMUState of this instance.
+        unsafe { (lib.set_fmu_state)(c, state) }
+    }
+    fn free_fmu_state(lib: &Fmi3Library, c: Handle, state: &mut Handle) -> fmi3Status {
+        // SAFETY: live instance; the state came from its fmi3GetFMUState and is freed once.
+        unsafe { (lib.free_fmu_state)(c, state) }
+    }
+    fn serialized_fmu_state_size(
+        lib: &Fmi3Library,
+        c: Handle,
+        state: Handle,
+        size: &mut usize,
+    ) -> fmi3Status {
+        // SAFETY: live instance, a state of it, and a local out pointer.
+        unsafe { (lib.serialized_fmu_state_size)(c, state, size) }
+    }
+    fn serialize_fmu_state(lib: &Fmi3Library, c: Handle, state: Handle, bytes: &mut [u8]) -> fmi3Status {
+        // SAFETY: `bytes` has the size the FMU asked for.
+        unsafe { (lib.serialize_fmu_state)(c, state, bytes.as_mut_ptr(), bytes.len()) }
+    }
+    fn deserialize_fmu_state(lib: &Fmi3Library, c: Handle, bytes: &[u8], state: &mut Handle) -> fmi3Status {
+        // SAFETY: `bytes` is valid for its length during the call; the out pointer is a local.
+        unsafe { (lib.deserialize_fmu_state)(c, bytes.as_ptr(), bytes.len(), state) }
+    }
+    fn terminate(lib: &Fmi3Library, c: Handle) -> fmi3Status {
+        // SAFETY: live instance; the call point lets it through only where it is legal.
+        unsafe { (lib.terminate)(c) }
+    }
+    fn reset(lib: &Fmi3Library, c: Handle) -> fmi3Status {
+        // SAFETY: live instance.
+        unsafe { (lib.reset)(c) }
+    }
+    fn free_instance(lib: &Fmi3Library, c: Handle) {
+        // SAFETY: the instance came from this library's fmi3InstantiateCoSimulation and is freed
+        // exactly once (the call point refuses it only after fmi3Fatal).
+        unsafe { (lib.free_instance)(c) }
     }
 
     /// Records the experiment for `fmi3EnterInitializationMode` (legal where it is).
     fn setup_experiment(
-        &mut self,
+        s: &mut Instance3,
         tolerance: Option<f64>,
         start: f64,
         stop: Option<f64>,
     ) -> Result<(), FmiCallError> {
-        if !v3::ENTER_INITIALIZATION_MODE.allows(self.state) {
-            return Err(self.refused(&v3::ENTER_INITIALIZATION_MODE));
+        if !v3::ENTER_INITIALIZATION_MODE.allows(s.state) {
+            return Err(s.refused(&v3::ENTER_INITIALIZATION_MODE));
         }
-        self.experiment = (tolerance, start, stop);
-        self.time = start;
+        s.extra = (tolerance, start, stop);
+        s.time = start;
         Ok(())
     }
 
-    fn enter_initialization_mode(&mut self) -> Result<(), FmiCallError> {
-        let (tolerance, start, stop) = self.experiment;
-        self.time = start;
+    fn enter_initialization_mode(s: &mut Instance3) -> Result<(), FmiCallError> {
+        let (tolerance, start, stop) = s.extra;
+        s.time = start;
         // SAFETY: `c` is a live instance of this library (freed only in Drop).
-        self.call(&v3::ENTER_INITIALIZATION_MODE, |lib, c| unsafe {
+        s.call(&v3::ENTER_INITIALIZATION_MODE, |lib, c| unsafe {
             (lib.enter_initialization_mode)(
                 c,
                 tolerance.is_some(),
@@ -287,167 +289,122 @@ impl Slave for Instance3 {
                 stop.unwrap_or(0.0),
             )
         })?;
-        self.state = State::InitializationMode;
         Ok(())
     }
 
-    fn exit_initialization_mode(&mut self) -> Result<(), FmiCallError> {
-        // SAFETY: live instance.
-        self.call(&v3::EXIT_INITIALIZATION_MODE, |lib, c| unsafe {
-            (lib.exit_initialization_mode)(c)
-        })?;
-        // eventModeUsed = false: straight into Step Mode.
-        self.state = State::StepComplete;
-        Ok(())
-    }
-
+    /// `fmi3DoStep(t, h)`, its outputs read as the module doc says.
     #[inline]
-    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiCallError> {
-        debug_assert_eq!(vrs.len(), out.len());
-        // SAFETY: `out` has room for vrs.len() values, which is what the FMU writes.
-        self.call(&v3::GET_FLOAT64, |lib, c| unsafe {
-            (lib.get_float64)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
+    fn do_step(s: &mut Instance3, t: f64, h: f64) -> Result<StepOutcome, FmiCallError> {
+        let (mut event, mut terminate, mut early) = (0u8, 0u8, 0u8);
+        let mut last: fmi3Float64 = t;
+        // SAFETY: live instance; the four out pointers are locals (the booleans as bytes).
+        let status = s.call(&v3::DO_STEP, |lib, c| unsafe {
+            (lib.do_step)(
+                c,
+                t,
+                h,
+                fmi3True,
+                flag_ptr(&mut event),
+                flag_ptr(&mut terminate),
+                flag_ptr(&mut early),
+                &mut last,
+            )
         })?;
-        Ok(())
-    }
-
-    #[inline]
-    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiCallError> {
-        debug_assert_eq!(vrs.len(), values.len());
-        // SAFETY: both slices have vrs.len() elements; the FMU only reads them during the call.
-        self.call(&v3::SET_FLOAT64, |lib, c| unsafe {
-            (lib.set_float64)(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
-        })?;
-        Ok(())
-    }
-
-    fn get_integers(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiCallError> {
-        debug_assert_eq!(vrs.len(), out.len());
-        // SAFETY: as get_reals.
-        self.call(&v3::GET_INT32, |lib, c| unsafe {
-            (lib.get_int32)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
-        })?;
-        Ok(())
-    }
-
-    fn set_integers(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiCallError> {
-        debug_assert_eq!(vrs.len(), values.len());
-        // SAFETY: as set_reals.
-        self.call(&v3::SET_INT32, |lib, c| unsafe {
-            (lib.set_int32)(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
-        })?;
-        Ok(())
-    }
-
-    fn get_booleans(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmiCallError> {
-        debug_assert_eq!(vrs.len(), out.len());
-        // Bytes, not bools: the FMU may write any byte.
-        let mut v = vec![0u8; vrs.len()];
-        // SAFETY: `v` has vrs.len() one-byte slots (fmi3Boolean is C's one-byte bool).
-        self.call(&v3::GET_BOOLEAN, |lib, c| unsafe {
-            (lib.get_boolean)(c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr().cast(), v.len())
-        })?;
-        for (o, b) in out.iter_mut().zip(v) {
-            *o = b != 0;
+        let last_successful = last.is_finite().then_some(last);
+        if status == fmi3Discard {
+            return Ok(s.discarded(t, terminate != 0, last_successful));
         }
-        Ok(())
-    }
-
-    fn set_booleans(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmiCallError> {
-        debug_assert_eq!(vrs.len(), values.len());
-        // SAFETY: as set_reals; Rust's bool is C's bool.
-        self.call(&v3::SET_BOOLEAN, |lib, c| unsafe {
-            (lib.set_boolean)(c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
-        })?;
-        Ok(())
-    }
-
-    fn get_strings(&mut self, vrs: &[u32], out: &mut [String]) -> Result<(), FmiCallError> {
-        debug_assert_eq!(vrs.len(), out.len());
-        let mut ptrs: Vec<fmi3String> = vec![std::ptr::null(); vrs.len()];
-        // SAFETY: `ptrs` has room for vrs.len() pointers, which is what the FMU writes.
-        self.call(&v3::GET_STRING, |lib, c| unsafe {
-            (lib.get_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_mut_ptr(), ptrs.len())
-        })?;
-        for (o, p) in out.iter_mut().zip(ptrs) {
-            o.clear();
-            if !p.is_null() {
-                // SAFETY: the FMU returned a NUL-terminated string, valid until its next call.
-                o.push_str(&unsafe { CStr::from_ptr(p) }.to_string_lossy());
-            }
+        if early != 0 {
+            s.state = State::Error;
+            return Err(FmiCallError {
+                failure: Failure::Rejected(
+                    format!(
+                        "the FMU returned early (earlyReturn = true, lastSuccessfulTime = {last}) although \
+                         the harness instantiated it with earlyReturnAllowed = false"
+                    )
+                    .into(),
+                ),
+                ..s.call_error(v3::DO_STEP.name, status)
+            });
         }
-        Ok(())
+        if event != 0 {
+            log::debug!(
+                "fmi3DoStep({t}, {h}) on \"{}\": eventHandlingNeeded = true, ignored (instantiated with \
+                 eventModeUsed = false: the FMU handles its events within the step)",
+                s.name
+            );
+        }
+        s.time = t + h;
+        if terminate != 0 {
+            return Ok(s.terminated_at_end());
+        }
+        Ok(StepOutcome::Done)
     }
 
-    fn set_strings(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmiCallError> {
-        debug_assert_eq!(vrs.len(), values.len());
-        let mut owned = Vec::with_capacity(values.len());
-        for v in values {
-            owned.push(CString::new(*v).map_err(|_| {
-                self.refusal(
-                    v3::SET_STRING.name,
-                    format!("the string value {v:?} contains a NUL byte"),
-                )
-            })?);
-        }
-        let ptrs: Vec<fmi3String> = owned.iter().map(|c| c.as_ptr()).collect();
-        // SAFETY: vrs.len() value references and as many NUL-terminated strings, which live
-        // across the call.
-        self.call(&v3::SET_STRING, |lib, c| unsafe {
-            (lib.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr(), ptrs.len())
-        })?;
-        Ok(())
+    /// FMI 3.0 has no asynchronous step: always refused.
+    fn cancel_step(s: &mut Instance3) -> Result<(), FmiCallError> {
+        Err(s.refusal(
+            "fmi2CancelStep",
+            "FMI 3.0 has no asynchronous step and no fmi3CancelStep".to_string(),
+        ))
+    }
+
+    fn reset_extra(experiment: &mut Experiment) {
+        *experiment = (None, 0.0, None);
     }
 
     /// Every scalar type of FMI 3.0 (Clock refused: the master does not drive clocks).
-    fn get_values(&mut self, ty: VarType, vrs: &[u32], out: &mut Vec<Value>) -> Result<(), FmiCallError> {
+    fn get_values(
+        s: &mut Instance3,
+        ty: VarType,
+        vrs: &[u32],
+        out: &mut Vec<Value>,
+    ) -> Result<(), FmiCallError> {
         out.clear();
         match ty {
-            VarType::Real => get_num!(self, v3::GET_FLOAT64, get_float64, f64, vrs, out, Value::Real),
-            VarType::Float32 => get_num!(self, v3::GET_FLOAT32, get_float32, f32, vrs, out, Value::Float32),
-            VarType::Integer => get_num!(self, v3::GET_INT32, get_int32, i32, vrs, out, Value::Integer),
-            VarType::Int8 => get_num!(self, v3::GET_INT8, get_int8, i8, vrs, out, |x| Value::Int(
+            VarType::Real => get_num!(s, v3::GET_FLOAT64, get_float64, f64, vrs, out, Value::Real),
+            VarType::Float32 => get_num!(s, v3::GET_FLOAT32, get_float32, f32, vrs, out, Value::Float32),
+            VarType::Integer => get_num!(s, v3::GET_INT32, get_int32, i32, vrs, out, Value::Integer),
+            VarType::Int8 => get_num!(s, v3::GET_INT8, get_int8, i8, vrs, out, |x| Value::Int(x.into())),
+            VarType::UInt8 => get_num!(s, v3::GET_UINT8, get_uint8, u8, vrs, out, |x| Value::Int(
                 x.into()
             )),
-            VarType::UInt8 => get_num!(self, v3::GET_UINT8, get_uint8, u8, vrs, out, |x| Value::Int(
-                x.into()
-            )),
-            VarType::Int16 => get_num!(self, v3::GET_INT16, get_int16, i16, vrs, out, |x| Value::Int(
+            VarType::Int16 => get_num!(s, v3::GET_INT16, get_int16, i16, vrs, out, |x| Value::Int(
                 x.into()
             )),
             VarType::UInt16 => {
-                get_num!(self, v3::GET_UINT16, get_uint16, u16, vrs, out, |x| Value::Int(
+                get_num!(s, v3::GET_UINT16, get_uint16, u16, vrs, out, |x| Value::Int(
                     x.into()
                 ))
             }
             VarType::UInt32 => {
-                get_num!(self, v3::GET_UINT32, get_uint32, u32, vrs, out, |x| Value::Int(
+                get_num!(s, v3::GET_UINT32, get_uint32, u32, vrs, out, |x| Value::Int(
                     x.into()
                 ))
             }
-            VarType::Int64 => get_num!(self, v3::GET_INT64, get_int64, i64, vrs, out, |x| Value::Int(
+            VarType::Int64 => get_num!(s, v3::GET_INT64, get_int64, i64, vrs, out, |x| Value::Int(
                 x.into()
             )),
             VarType::UInt64 => {
-                get_num!(self, v3::GET_UINT64, get_uint64, u64, vrs, out, |x| Value::Int(
+                get_num!(s, v3::GET_UINT64, get_uint64, u64, vrs, out, |x| Value::Int(
                     x.into()
                 ))
             }
             VarType::Boolean => {
                 let mut v = vec![false; vrs.len()];
-                self.get_booleans(vrs, &mut v)?;
+                s.get_booleans(vrs, &mut v)?;
                 out.extend(v.into_iter().map(Value::Boolean));
             }
             VarType::String => {
                 let mut v = vec![String::new(); vrs.len()];
-                self.get_strings(vrs, &mut v)?;
+                s.get_strings(vrs, &mut v)?;
                 out.extend(v.into_iter().map(Value::String));
             }
             VarType::Binary => {
                 let mut sizes = vec![0usize; vrs.len()];
                 let mut ptrs: Vec<fmi3Binary> = vec![std::ptr::null(); vrs.len()];
                 // SAFETY: `sizes` and `ptrs` have room for vrs.len() entries, what the FMU writes.
-                self.call(&v3::GET_BINARY, |lib, c| unsafe {
+                s.call(&v3::GET_BINARY, |lib, c| unsafe {
                     (lib.get_binary)(
                         c,
                         vrs.as_ptr(),
@@ -467,220 +424,42 @@ impl Slave for Instance3 {
                     }));
                 }
             }
-            VarType::Enumeration | VarType::Clock => return Err(self.unsupported_type(ty)),
+            VarType::Enumeration | VarType::Clock => return Err(s.unsupported_type(ty)),
         }
         Ok(())
     }
 
-    fn set_value(&mut self, ty: VarType, vr: u32, value: &Value) -> Result<(), FmiCallError> {
+    fn set_value(s: &mut Instance3, ty: VarType, vr: u32, value: &Value) -> Result<(), FmiCallError> {
         match (ty, value) {
-            (VarType::Real, Value::Real(v)) => self.set_reals(&[vr], &[*v]),
-            (VarType::Integer, Value::Integer(v)) => self.set_integers(&[vr], &[*v]),
-            (VarType::Boolean, Value::Boolean(v)) => self.set_booleans(&[vr], &[*v]),
-            (VarType::String, Value::String(v)) => self.set_strings(&[vr], &[v.as_str()]),
+            (VarType::Real, Value::Real(v)) => s.set_reals(&[vr], &[*v]),
+            (VarType::Integer, Value::Integer(v)) => s.set_integers(&[vr], &[*v]),
+            (VarType::Boolean, Value::Boolean(v)) => s.set_booleans(&[vr], &[*v]),
+            (VarType::String, Value::String(v)) => s.set_strings(&[vr], &[v.as_str()]),
             (VarType::Float32, Value::Float32(x)) => {
                 // SAFETY: one value reference and one value, read during the call only.
-                self.call(&v3::SET_FLOAT32, |lib, c| unsafe {
+                s.call(&v3::SET_FLOAT32, |lib, c| unsafe {
                     (lib.set_float32)(c, &vr, 1, x, 1)
                 })?;
                 Ok(())
             }
-            (VarType::Int8, Value::Int(i)) => set_int!(self, v3::SET_INT8, set_int8, i8, vr, *i),
-            (VarType::UInt8, Value::Int(i)) => set_int!(self, v3::SET_UINT8, set_uint8, u8, vr, *i),
-            (VarType::Int16, Value::Int(i)) => set_int!(self, v3::SET_INT16, set_int16, i16, vr, *i),
-            (VarType::UInt16, Value::Int(i)) => set_int!(self, v3::SET_UINT16, set_uint16, u16, vr, *i),
-            (VarType::UInt32, Value::Int(i)) => set_int!(self, v3::SET_UINT32, set_uint32, u32, vr, *i),
-            (VarType::Int64, Value::Int(i)) => set_int!(self, v3::SET_INT64, set_int64, i64, vr, *i),
-            (VarType::UInt64, Value::Int(i)) => set_int!(self, v3::SET_UINT64, set_uint64, u64, vr, *i),
+            (VarType::Int8, Value::Int(i)) => set_int!(s, v3::SET_INT8, set_int8, i8, vr, *i),
+            (VarType::UInt8, Value::Int(i)) => set_int!(s, v3::SET_UINT8, set_uint8, u8, vr, *i),
+            (VarType::Int16, Value::Int(i)) => set_int!(s, v3::SET_INT16, set_int16, i16, vr, *i),
+            (VarType::UInt16, Value::Int(i)) => set_int!(s, v3::SET_UINT16, set_uint16, u16, vr, *i),
+            (VarType::UInt32, Value::Int(i)) => set_int!(s, v3::SET_UINT32, set_uint32, u32, vr, *i),
+            (VarType::Int64, Value::Int(i)) => set_int!(s, v3::SET_INT64, set_int64, i64, vr, *i),
+            (VarType::UInt64, Value::Int(i)) => set_int!(s, v3::SET_UINT64, set_uint64, u64, vr, *i),
             (VarType::Binary, Value::Binary(b)) => {
                 let size = b.len();
                 let p = b.as_ptr();
                 // SAFETY: one value reference, one size and one pointer to `size` bytes, which
                 // live across the call (the FMU copies what it keeps).
-                self.call(&v3::SET_BINARY, |lib, c| unsafe {
+                s.call(&v3::SET_BINARY, |lib, c| unsafe {
                     (lib.set_binary)(c, &vr, 1, &size, &p, 1)
                 })?;
                 Ok(())
             }
-            _ => Err(self.unsupported_type(ty)),
+            _ => Err(s.unsupported_type(ty)),
         }
-    }
-
-    /// `fmi3DoStep(t, h)`, its outputs read as the module doc says.
-    #[inline]
-    fn do_step(&mut self, t: f64, h: f64) -> Result<StepOutcome, FmiCallError> {
-        self.time = t;
-        let (mut event, mut terminate, mut early) = (0u8, 0u8, 0u8);
-        let mut last: fmi3Float64 = t;
-        // SAFETY: live instance; the four out pointers are locals (the booleans as bytes).
-        let s = self.call(&v3::DO_STEP, |lib, c| unsafe {
-            (lib.do_step)(
-                c,
-                t,
-                h,
-                fmi3True,
-                flag_ptr(&mut event),
-                flag_ptr(&mut terminate),
-                flag_ptr(&mut early),
-                &mut last,
-            )
-        })?;
-        let last_successful = last.is_finite().then_some(last);
-        if s == fmi3Discard {
-            self.state = State::StepFailed;
-            self.time = last_successful.unwrap_or(t);
-            let message = self.env.last_message();
-            return Ok(if terminate != 0 {
-                StepOutcome::Terminated {
-                    at: self.time,
-                    message,
-                }
-            } else {
-                StepOutcome::Discarded {
-                    last_successful,
-                    message,
-                }
-            });
-        }
-        if early != 0 {
-            self.state = State::Error;
-            return Err(FmiCallError {
-                failure: Failure::Rejected(
-                    format!(
-                        "the FMU returned early (earlyReturn = true, lastSuccessfulTime = {last}) although \
-                         the harness instantiated it with earlyReturnAllowed = false"
-                    )
-                    .into(),
-                ),
-                ..self.call_error(v3::DO_STEP.name, s)
-            });
-        }
-        if event != 0 {
-            log::debug!(
-                "fmi3DoStep({t}, {h}) on \"{}\": eventHandlingNeeded = true, ignored (instantiated with \
-                 eventModeUsed = false: the FMU handles its events within the step)",
-                self.name
-            );
-        }
-        self.time = t + h;
-        if terminate != 0 {
-            self.state = State::StepFailed;
-            return Ok(StepOutcome::Terminated {
-                at: self.time,
-                message: self.env.last_message(),
-            });
-        }
-        Ok(StepOutcome::Done)
-    }
-
-    /// FMI 3.0 has no asynchronous step: always refused.
-    fn cancel_step(&mut self) -> Result<(), FmiCallError> {
-        Err(self.refusal(
-            "fmi2CancelStep",
-            "FMI 3.0 has no asynchronous step and no fmi3CancelStep".to_string(),
-        ))
-    }
-
-    fn discard_error(&self) -> FmiCallError {
-        self.call_error(v3::DO_STEP.name, fmi3Discard)
-    }
-
-    fn get_state(&mut self, state: &mut Fmu3State) -> Result<(), FmiCallError> {
-        // SAFETY: live instance; `state.0` is null or a state this instance returned earlier.
-        self.call(&v3::GET_FMU_STATE, |lib, c| unsafe {
-            (lib.get_fmu_state)(c, &mut state.0)
-        })?;
-        Ok(())
-    }
-
-    fn set_state(&mut self, state: &Fmu3State, time: f64) -> Result<(), FmiCallError> {
-        // SAFETY: live instance; the state was recorded by fmi3GetFMUState of this instance.
-        self.call(&v3::SET_FMU_STATE, |lib, c| unsafe {
-            (lib.set_fmu_state)(c, state.0)
-        })?;
-        self.state = State::StepComplete;
-        self.time = time;
-        Ok(())
-    }
-
-    fn free_state(&mut self, mut state: Fmu3State) -> Result<(), FmiCallError> {
-        if state.0.is_null() {
-            return Ok(());
-        }
-        // SAFETY: live instance; the state came from its fmi3GetFMUState and is freed once.
-        let s = self.call(&v3::FREE_FMU_STATE, |lib, c| unsafe {
-            (lib.free_fmu_state)(c, &mut state.0)
-        })?;
-        if s > fmi3Warning {
-            return Err(self.call_error(v3::FREE_FMU_STATE.name, s));
-        }
-        Ok(())
-    }
-
-    fn serialize_state(&mut self, state: &Fmu3State) -> Result<Vec<u8>, FmiCallError> {
-        let mut size = 0usize;
-        // SAFETY: live instance, a state of it, and a local out pointer.
-        self.call(&v3::SERIALIZED_FMU_STATE_SIZE, |lib, c| unsafe {
-            (lib.serialized_fmu_state_size)(c, state.0, &mut size)
-        })?;
-        let mut bytes = vec![0u8; size];
-        // SAFETY: `bytes` has the `size` bytes the FMU asked for.
-        self.call(&v3::SERIALIZE_FMU_STATE, |lib, c| unsafe {
-            (lib.serialize_fmu_state)(c, state.0, bytes.as_mut_ptr(), size)
-        })?;
-        Ok(bytes)
-    }
-
-    fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Fmu3State, FmiCallError> {
-        let mut state = Fmu3State::default();
-        // SAFETY: `bytes` is valid for its length during the call; the out pointer is a local.
-        self.call(&v3::DESERIALIZE_FMU_STATE, |lib, c| unsafe {
-            (lib.deserialize_fmu_state)(c, bytes.as_ptr(), bytes.len(), &mut state.0)
-        })?;
-        Ok(state)
-    }
-
-    fn terminate(&mut self) -> Result<(), FmiCallError> {
-        // SAFETY: live instance.
-        self.call(&v3::TERMINATE, |lib, c| unsafe { (lib.terminate)(c) })?;
-        self.state = State::Terminated;
-        Ok(())
-    }
-
-    fn reset(&mut self) -> Result<(), FmiCallError> {
-        // SAFETY: live instance.
-        self.call(&v3::RESET, |lib, c| unsafe { (lib.reset)(c) })?;
-        self.state = State::Instantiated;
-        self.time = 0.0;
-        self.experiment = (None, 0.0, None);
-        Ok(())
-    }
-}
-
-impl Drop for Instance3 {
-    fn drop(&mut self) {
-        if self.state == State::Fatal {
-            log::error!(
-                "instance \"{}\" reported fmi3Fatal: not freeing it (the standard forbids any call)",
-                self.name
-            );
-            return;
-        }
-        if matches!(self.state, State::StepComplete | State::StepFailed) {
-            // SAFETY: live instance; the call point lets it through only where it is legal.
-            match self.call(&v3::TERMINATE_ON_DROP, |lib, c| unsafe { (lib.terminate)(c) }) {
-                Ok(s) if s > fmi3Warning => {
-                    log::warn!("fmi3Terminate on \"{}\" returned {}", self.name, status_name(s))
-                }
-                Ok(_) => {}
-                Err(_) => return,
-            }
-        }
-        let _ = self.call(&v3::FREE_INSTANCE, |lib, c| {
-            // SAFETY: the instance came from this library's fmi3InstantiateCoSimulation and is
-            // freed exactly once (the call point refuses it only after fmi3Fatal).
-            unsafe { (lib.free_instance)(c) };
-            fmi3OK
-        });
     }
 }

@@ -6,15 +6,19 @@
 pub mod any;
 pub mod archive;
 mod call;
+mod generic;
 pub mod instance;
 pub mod instance3;
+pub mod loaded;
 pub mod logger;
 pub mod model_description;
 pub mod slave;
 
 pub use any::{AnyInstance, AnyState};
-pub use instance::{Fmu, FmuState, Instance};
+pub use generic::{FmuStateOf, GenericInstance};
+pub use instance::{FmuState, Instance};
 pub use instance3::{Fmu3State, Instance3};
+pub use loaded::Fmu;
 pub use model_description::{
     Causality, FmiVersion, ModelDescription, ScalarVariable, Value, VarType, Variability,
 };

@@ -159,42 +159,12 @@ pub trait Slave: Send {
     /// 2.0 has no Float32, Int8 ... UInt64 but Int32, Binary); an FMI 3.0 slave serves every
     /// scalar type.
     fn get_values(&mut self, ty: VarType, vrs: &[u32], out: &mut Vec<Value>) -> Result<(), FmiCallError> {
-        out.clear();
-        match ty.api() {
-            VarType::Real => {
-                let mut v = vec![0.0; vrs.len()];
-                self.get_reals(vrs, &mut v)?;
-                out.extend(v.into_iter().map(Value::Real));
-            }
-            VarType::Integer => {
-                let mut v = vec![0; vrs.len()];
-                self.get_integers(vrs, &mut v)?;
-                out.extend(v.into_iter().map(Value::Integer));
-            }
-            VarType::Boolean => {
-                let mut v = vec![false; vrs.len()];
-                self.get_booleans(vrs, &mut v)?;
-                out.extend(v.into_iter().map(Value::Boolean));
-            }
-            VarType::String => {
-                let mut v = vec![String::new(); vrs.len()];
-                self.get_strings(vrs, &mut v)?;
-                out.extend(v.into_iter().map(Value::String));
-            }
-            other => return Err(self.unsupported_type(other)),
-        }
-        Ok(())
+        get_typed_values(self, ty, vrs, out)
     }
 
     /// Set one variable of type `ty` (the value must be of that type; see [`Slave::get_values`]).
     fn set_value(&mut self, ty: VarType, vr: u32, value: &Value) -> Result<(), FmiCallError> {
-        match (ty.api(), value) {
-            (VarType::Real, Value::Real(v)) => self.set_reals(&[vr], &[*v]),
-            (VarType::Integer, Value::Integer(v)) => self.set_integers(&[vr], &[*v]),
-            (VarType::Boolean, Value::Boolean(v)) => self.set_booleans(&[vr], &[*v]),
-            (VarType::String, Value::String(v)) => self.set_strings(&[vr], &[v.as_str()]),
-            (other, _) => Err(self.unsupported_type(other)),
-        }
+        set_typed_value(self, ty, vr, value)
     }
 
     /// The error for a type this slave's FMI version has no functions for (or a value of the
@@ -233,4 +203,55 @@ pub trait Slave: Send {
     /// Back to the just-instantiated state (start values, no experiment), to run again without
     /// instantiating anew.
     fn reset(&mut self) -> Result<(), FmiCallError>;
+}
+
+/// [`Slave::get_values`] through the typed methods: Real, Integer, Boolean and String (the types
+/// both versions have); any other type is refused.
+pub(crate) fn get_typed_values<S: Slave + ?Sized>(
+    slave: &mut S,
+    ty: VarType,
+    vrs: &[u32],
+    out: &mut Vec<Value>,
+) -> Result<(), FmiCallError> {
+    out.clear();
+    match ty.api() {
+        VarType::Real => {
+            let mut v = vec![0.0; vrs.len()];
+            slave.get_reals(vrs, &mut v)?;
+            out.extend(v.into_iter().map(Value::Real));
+        }
+        VarType::Integer => {
+            let mut v = vec![0; vrs.len()];
+            slave.get_integers(vrs, &mut v)?;
+            out.extend(v.into_iter().map(Value::Integer));
+        }
+        VarType::Boolean => {
+            let mut v = vec![false; vrs.len()];
+            slave.get_booleans(vrs, &mut v)?;
+            out.extend(v.into_iter().map(Value::Boolean));
+        }
+        VarType::String => {
+            let mut v = vec![String::new(); vrs.len()];
+            slave.get_strings(vrs, &mut v)?;
+            out.extend(v.into_iter().map(Value::String));
+        }
+        other => return Err(slave.unsupported_type(other)),
+    }
+    Ok(())
+}
+
+/// [`Slave::set_value`] through the typed methods (see [`get_typed_values`]).
+pub(crate) fn set_typed_value<S: Slave + ?Sized>(
+    slave: &mut S,
+    ty: VarType,
+    vr: u32,
+    value: &Value,
+) -> Result<(), FmiCallError> {
+    match (ty.api(), value) {
+        (VarType::Real, Value::Real(v)) => slave.set_reals(&[vr], &[*v]),
+        (VarType::Integer, Value::Integer(v)) => slave.set_integers(&[vr], &[*v]),
+        (VarType::Boolean, Value::Boolean(v)) => slave.set_booleans(&[vr], &[*v]),
+        (VarType::String, Value::String(v)) => slave.set_strings(&[vr], &[v.as_str()]),
+        (other, _) => Err(slave.unsupported_type(other)),
+    }
 }
