@@ -40,7 +40,7 @@ impl Interface {
 }
 
 /// A version's instance states (a field-less enum): its index for [`StateMask`], its name.
-pub trait States: Copy + PartialEq + Debug {
+pub trait States: Copy + PartialEq + Debug + serde::Serialize + serde::de::DeserializeOwned {
     fn index(self) -> u16;
     fn name(self) -> &'static str;
 }
@@ -81,6 +81,41 @@ impl<S: States> StateMask<S> {
 }
 
 /// `state_mask![A, B]`: the [`StateMask`] of the listed states (variants of a field-less enum).
+/// What every adapter's `Instance<M>` (a struct with a `tag: u64` and a `core: Core<V, M>` field)
+/// implements alike: `Deref`/`DerefMut` to its core, and `fmi_ffi::Guarded` (the calling crate
+/// depends on `fmi_ffi`): its tag, the version's Error for a refused pointer, a panic logged as
+/// Error. `adapter_instance!(Instance, Fmi2, INSTANCE_TAG)`.
+#[macro_export]
+macro_rules! adapter_instance {
+    ($instance:ident, $version:ty, $tag:expr) => {
+        impl<M: $crate::Model> ::std::ops::Deref for $instance<M> {
+            type Target = $crate::instance::Core<$version, M>;
+            fn deref(&self) -> &Self::Target {
+                &self.core
+            }
+        }
+        impl<M: $crate::Model> ::std::ops::DerefMut for $instance<M> {
+            fn deref_mut(&mut self) -> &mut Self::Target {
+                &mut self.core
+            }
+        }
+        impl<M: $crate::Model> ::fmi_ffi::Guarded for $instance<M> {
+            type Status = $crate::instance::Status<$version>;
+            const REFUSED: Self::Status = <$version as $crate::instance::Version>::STATUS.error;
+            const TAG: u64 = $tag;
+            fn tag(&self) -> u64 {
+                self.tag
+            }
+            fn clear_tag(&mut self) {
+                self.tag = 0;
+            }
+            fn internal_error(&mut self, message: &str) -> Self::Status {
+                self.core.fail(Self::REFUSED, message)
+            }
+        }
+    };
+}
+
 #[macro_export]
 macro_rules! state_mask {
     ($($state:expr),* $(,)?) => {
@@ -114,6 +149,36 @@ pub trait Version: 'static {
     const NX_ARG: &'static str;
     const NZ_ARG: &'static str;
     const X_ARG: &'static str;
+    /// The Model Exchange functions' names and masks.
+    const ME: ModelExchangeFunctions<Self::State>;
+}
+
+/// One C function of a version: its name (for the messages) and the states it is legal in.
+pub struct Function<S> {
+    pub name: &'static str,
+    pub mask: StateMask<S>,
+}
+
+impl<S> Clone for Function<S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<S> Copy for Function<S> {}
+
+/// The Model Exchange functions of a version, which [`Core`] implements once: their names and
+/// masks (the adapter calls them through its instance, which dereferences to the core).
+pub struct ModelExchangeFunctions<S> {
+    pub set_time: Function<S>,
+    pub set_continuous_states: Function<S>,
+    pub get_continuous_states: Function<S>,
+    pub get_derivatives: Function<S>,
+    pub get_event_indicators: Function<S>,
+    pub get_nominals: Function<S>,
+    pub enter_event_mode: Function<S>,
+    pub update_discrete_states: Function<S>,
+    pub enter_continuous_time_mode: Function<S>,
+    pub completed_integrator_step: Function<S>,
 }
 
 /// The version's status type.
@@ -140,6 +205,62 @@ pub struct Core<V: Version, M> {
 
 pub fn is_real(t: &VarType) -> bool {
     matches!(t, VarType::Real { .. })
+}
+
+/// Everything about an instance that determines its future, except its identity and logger (the
+/// FMU state of `fmi2GetFMUstate` / `fmi3GetFMUState`): what the core keeps, and `extra`, what
+/// the version keeps besides (FMI 2.0: its last successful time; FMI 3.0: nothing).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(bound = "S: States, M: Model, X: serde::Serialize + serde::de::DeserializeOwned")]
+pub struct Snapshot<S, M, X> {
+    /// The interface of the instance it was taken from; restored only into one of the same.
+    pub interface: Interface,
+    pub state: S,
+    pub time: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    /// Before `terminated`: where FMI 2.0's last successful time always stood in its byte form.
+    pub extra: X,
+    pub terminated: bool,
+    pub model: M,
+}
+
+/// A snapshot of a [`Core`] of version `V`.
+pub type SnapshotOf<V, M, X> = Snapshot<<V as Version>::State, M, X>;
+
+impl<V: Version, M: Model> Core<V, M> {
+    /// The instance's snapshot, with the version's `extra`.
+    pub fn snapshot<X>(&self, extra: X) -> SnapshotOf<V, M, X> {
+        Snapshot {
+            interface: self.interface,
+            state: self.state,
+            time: self.time,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            extra,
+            terminated: self.terminated,
+            model: self.model.clone(),
+        }
+    }
+
+    /// Back to `snapshot`, returning its `extra` for the version to restore; `Err` says why it does
+    /// not fit this instance (nothing changed then).
+    pub fn restore<X: Clone>(&mut self, snapshot: &SnapshotOf<V, M, X>) -> Result<X, String> {
+        if snapshot.interface != self.interface {
+            return Err(format!(
+                "the FMU state was taken from a {} instance, this instance is {}",
+                snapshot.interface.name(),
+                self.interface.name()
+            ));
+        }
+        self.state = snapshot.state;
+        self.time = snapshot.time;
+        self.start_time = snapshot.start_time;
+        self.stop_time = snapshot.stop_time;
+        self.terminated = snapshot.terminated;
+        self.model = snapshot.model.clone();
+        Ok(snapshot.extra.clone())
+    }
 }
 
 impl<V: Version, M: Model> Core<V, M> {
@@ -651,7 +772,8 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
         Ok(())
     }
 
-    pub fn set_time(&mut self, function: &str, mask: StateMask<V::State>, time: f64) -> Status<V> {
+    pub fn set_time(&mut self, time: f64) -> Status<V> {
+        let Function { name: function, mask } = V::ME.set_time;
         if let Err(s) = self.enter_me(function, mask, None) {
             return s;
         }
@@ -666,12 +788,8 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
     }
 
     /// Every state finite, or nothing is set.
-    pub fn set_continuous_states(
-        &mut self,
-        function: &str,
-        mask: StateMask<V::State>,
-        x: &[f64],
-    ) -> Status<V> {
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status<V> {
+        let Function { name: function, mask } = V::ME.set_continuous_states;
         if let Err(s) = self.enter_me(function, mask, Some((x.len(), Counted::States))) {
             return s;
         }
@@ -684,12 +802,8 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
         self.finish_call(function, result)
     }
 
-    pub fn get_continuous_states(
-        &mut self,
-        function: &str,
-        mask: StateMask<V::State>,
-        x: &mut [f64],
-    ) -> Status<V> {
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Status<V> {
+        let Function { name: function, mask } = V::ME.get_continuous_states;
         if let Err(s) = self.enter_me(function, mask, Some((x.len(), Counted::States))) {
             return s;
         }
@@ -699,12 +813,8 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
 
     /// A non-finite derivative is Discard (the importer's solver may retry with a smaller
     /// step), naming the derivative.
-    pub fn get_derivatives(
-        &mut self,
-        function: &str,
-        mask: StateMask<V::State>,
-        dx: &mut [f64],
-    ) -> Status<V> {
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Status<V> {
+        let Function { name: function, mask } = V::ME.get_derivatives;
         if let Err(s) = self.enter_me(function, mask, Some((dx.len(), Counted::States))) {
             return s;
         }
@@ -719,12 +829,8 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
         V::STATUS.ok
     }
 
-    pub fn get_event_indicators(
-        &mut self,
-        function: &str,
-        mask: StateMask<V::State>,
-        z: &mut [f64],
-    ) -> Status<V> {
+    pub fn get_event_indicators(&mut self, z: &mut [f64]) -> Status<V> {
+        let Function { name: function, mask } = V::ME.get_event_indicators;
         if let Err(s) = self.enter_me(function, mask, Some((z.len(), Counted::EventIndicators))) {
             return s;
         }
@@ -736,12 +842,8 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
         self.finish_call(function, result)
     }
 
-    pub fn get_nominals_of_continuous_states(
-        &mut self,
-        function: &str,
-        mask: StateMask<V::State>,
-        nominals: &mut [f64],
-    ) -> Status<V> {
+    pub fn get_nominals_of_continuous_states(&mut self, nominals: &mut [f64]) -> Status<V> {
+        let Function { name: function, mask } = V::ME.get_nominals;
         if let Err(s) = self.enter_me(function, mask, Some((nominals.len(), Counted::States))) {
             return s;
         }
@@ -749,7 +851,8 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
         self.finish_call(function, result)
     }
 
-    pub fn enter_event_mode(&mut self, function: &str, mask: StateMask<V::State>) -> Status<V> {
+    pub fn enter_event_mode(&mut self) -> Status<V> {
+        let Function { name: function, mask } = V::ME.enter_event_mode;
         if let Err(s) = self.enter_me(function, mask, None) {
             return s;
         }
@@ -765,11 +868,8 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
     /// One step of the event iteration: the model's update, its next time event checked (finite,
     /// not in the past), a request to terminate recorded. `Ok`: the update (for the version's
     /// event-info shape) and the status.
-    pub fn update_discrete_states(
-        &mut self,
-        function: &str,
-        mask: StateMask<V::State>,
-    ) -> Result<(DiscreteStatesUpdate, Status<V>), Status<V>> {
+    pub fn update_discrete_states(&mut self) -> Result<(DiscreteStatesUpdate, Status<V>), Status<V>> {
+        let Function { name: function, mask } = V::ME.update_discrete_states;
         self.enter_me(function, mask, None)?;
         let mut log = Log::default();
         let result = self.model.update_discrete_states(&mut log);
@@ -794,7 +894,8 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
         Ok((update, status))
     }
 
-    pub fn enter_continuous_time_mode(&mut self, function: &str, mask: StateMask<V::State>) -> Status<V> {
+    pub fn enter_continuous_time_mode(&mut self) -> Status<V> {
+        let Function { name: function, mask } = V::ME.enter_continuous_time_mode;
         if let Err(s) = self.enter_me(function, mask, None) {
             return s;
         }
@@ -803,11 +904,8 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
     }
 
     /// `Ok(enter_event_mode)`: whether the model asks for an event iteration (a step event).
-    pub fn completed_integrator_step(
-        &mut self,
-        function: &str,
-        mask: StateMask<V::State>,
-    ) -> Result<bool, Status<V>> {
+    pub fn completed_integrator_step(&mut self) -> Result<bool, Status<V>> {
+        let Function { name: function, mask } = V::ME.completed_integrator_step;
         self.enter_me(function, mask, None)?;
         self.model
             .completed_integrator_step()
@@ -835,4 +933,75 @@ pub fn derivative_variable<M: Model>(i: usize) -> Option<&'static ScalarVariable
 pub fn state_variable<M: Model>(i: usize) -> Option<&'static ScalarVariable> {
     let state = derivative_variable::<M>(i)?.derivative_of?;
     M::info().variable(state, BaseType::Real)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Interface, Snapshot, States};
+    use crate::Model;
+    use crate::variables::tests::Toy;
+
+    #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+    enum Two {
+        A,
+        B,
+    }
+
+    impl States for Two {
+        fn index(self) -> u16 {
+            self as u16
+        }
+        fn name(self) -> &'static str {
+            match self {
+                Two::A => "a",
+                Two::B => "b",
+            }
+        }
+    }
+
+    fn snapshot<X>(extra: X) -> Snapshot<Two, Toy, X> {
+        Snapshot {
+            interface: Interface::ModelExchange,
+            state: Two::B,
+            time: 1.5,
+            start_time: 0.5,
+            stop_time: Some(2.0),
+            extra,
+            terminated: true,
+            model: Toy::new(),
+        }
+    }
+
+    /// The byte form of both adapters' FMU states stayed what it was before the snapshot moved
+    /// here: FMI 2.0's last successful time (`extra`) before the termination flag, and no bytes
+    /// for FMI 3.0's `()`. Seen to fail with `extra` moved after `terminated`.
+    #[test]
+    fn a_snapshot_encodes_its_fields_in_the_order_the_adapters_always_wrote() {
+        let old2 = (
+            Interface::ModelExchange,
+            Two::B,
+            1.5,
+            0.5,
+            Some(2.0),
+            1.25f64,
+            true,
+            Toy::new(),
+        );
+        assert_eq!(bytes(&snapshot(1.25f64)), bytes(&old2));
+        let old3 = (
+            Interface::ModelExchange,
+            Two::B,
+            1.5,
+            0.5,
+            Some(2.0),
+            true,
+            Toy::new(),
+        );
+        assert_eq!(bytes(&snapshot(())), bytes(&old3));
+        assert_ne!(Two::A.name(), Two::B.name());
+    }
+
+    fn bytes<T: serde::Serialize>(value: &T) -> Vec<u8> {
+        postcard::to_allocvec(value).expect("a snapshot encodes")
+    }
 }

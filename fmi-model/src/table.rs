@@ -301,6 +301,28 @@ pub fn unframe<'a>(bytes: &'a [u8], magic: &[u8; 8], version: u16, guid: &str) -
     Ok(payload)
 }
 
+/// `value` (an FMU state's snapshot) encoded with postcard into a [`frame`].
+pub fn encode_state<T: serde::Serialize>(
+    magic: &[u8; 8],
+    version: u16,
+    guid: &str,
+    value: &T,
+) -> Result<Vec<u8>, String> {
+    let payload = postcard::to_allocvec(value).map_err(|e| format!("cannot encode the FMU state: {e}"))?;
+    frame(magic, version, guid, &payload)
+}
+
+/// The value [`encode_state`] framed with the same `magic`, `version` and `guid` (see [`unframe`]).
+pub fn decode_state<T: serde::de::DeserializeOwned>(
+    bytes: &[u8],
+    magic: &[u8; 8],
+    version: u16,
+    guid: &str,
+) -> Result<T, String> {
+    let payload = unframe(bytes, magic, version, guid)?;
+    postcard::from_bytes(payload).map_err(|e| format!("serialized FMU state cannot be decoded: {e}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -273,13 +273,13 @@ macro_rules! bound_accessors {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use crate::{Bindings, Log, Model, ModelResult, StepOutcome};
     use model_description::ModelInfo;
     use serde::{Deserialize, Serialize};
 
     #[derive(Debug, Clone, Default, Serialize, Deserialize)]
-    struct Toy {
+    pub(crate) struct Toy {
         gains: [f64; 2],
         input: f64,
         count: i32,

@@ -7,10 +7,8 @@
 //! pointer), folds the result into an `fmi2Status`, logs the reason of any failure, and moves the
 //! instance to the error (or fatal) state when the standard says so.
 
-use std::ops::{Deref, DerefMut};
-
 use fmi_model::adapter::StatusCodes;
-use fmi_model::instance::{Core, Version, fold};
+use fmi_model::instance::{Core, ModelExchangeFunctions, Version, fold};
 use fmi2_sys::*;
 use model_description::{BaseType, ScalarVariable, VarType};
 
@@ -49,6 +47,7 @@ impl Version for Fmi2 {
     const NX_ARG: &'static str = "nx";
     const NZ_ARG: &'static str = "ni";
     const X_ARG: &'static str = "x";
+    const ME: ModelExchangeFunctions<LifecycleState> = allowed::MODEL_EXCHANGE;
 }
 
 pub struct Instance<M: Model> {
@@ -61,18 +60,6 @@ pub struct Instance<M: Model> {
     pub(crate) last_successful_time: f64,
 }
 
-impl<M: Model> Deref for Instance<M> {
-    type Target = Core<Fmi2, M>;
-    fn deref(&self) -> &Core<Fmi2, M> {
-        &self.core
-    }
-}
-impl<M: Model> DerefMut for Instance<M> {
-    fn deref_mut(&mut self) -> &mut Core<Fmi2, M> {
-        &mut self.core
-    }
-}
-
 /// This version's status values, for the version-neutral folding in `fmi_model::adapter`.
 pub(crate) const STATUS: StatusCodes<fmi2Status> = StatusCodes {
     ok: fmi2OK,
@@ -82,20 +69,7 @@ pub(crate) const STATUS: StatusCodes<fmi2Status> = StatusCodes {
     fatal: fmi2Fatal,
 };
 
-impl<M: Model> fmi_ffi::Guarded for Instance<M> {
-    type Status = fmi2Status;
-    const REFUSED: fmi2Status = fmi2Error;
-    const TAG: u64 = INSTANCE_TAG;
-    fn tag(&self) -> u64 {
-        self.tag
-    }
-    fn clear_tag(&mut self) {
-        self.tag = 0;
-    }
-    fn internal_error(&mut self, message: &str) -> fmi2Status {
-        self.fail(fmi2Error, message)
-    }
-}
+fmi_model::adapter_instance!(Instance, Fmi2, INSTANCE_TAG);
 
 fn any_type(_: &VarType) -> bool {
     true

@@ -53,7 +53,12 @@ use LifecycleState::*;
 /// an instance of the other before their mask is asked (`Instance::require`).
 pub mod allowed {
     use super::*;
+    use fmi_model::instance::{Function, ModelExchangeFunctions};
     use fmi_model::state_mask;
+
+    const fn f(name: &'static str, mask: StateMask) -> Function<LifecycleState> {
+        Function { name, mask }
+    }
 
     /// Every state but fatal: reset, FMU-state functions. (fmi2FreeInstance is legal in every
     /// state, fatal included, so it has no mask.)
@@ -124,6 +129,23 @@ pub mod allowed {
     pub const GET_DERIVATIVES: StateMask = state_mask![EventMode, ContinuousTimeMode, Terminated, Error];
     pub const GET_NOMINALS_OF_CONTINUOUS_STATES: StateMask =
         state_mask![Instantiated, EventMode, ContinuousTimeMode, Terminated, Error];
+
+    /// The Model Exchange functions the version-neutral core implements: names and masks.
+    pub const MODEL_EXCHANGE: ModelExchangeFunctions<LifecycleState> = ModelExchangeFunctions {
+        set_time: f("fmi2SetTime", SET_TIME),
+        set_continuous_states: f("fmi2SetContinuousStates", SET_CONTINUOUS_STATES),
+        get_continuous_states: f("fmi2GetContinuousStates", GET_CONTINUOUS_STATES),
+        get_derivatives: f("fmi2GetDerivatives", GET_DERIVATIVES),
+        get_event_indicators: f("fmi2GetEventIndicators", GET_EVENT_INDICATORS),
+        get_nominals: f(
+            "fmi2GetNominalsOfContinuousStates",
+            GET_NOMINALS_OF_CONTINUOUS_STATES,
+        ),
+        enter_event_mode: f("fmi2EnterEventMode", ENTER_EVENT_MODE),
+        update_discrete_states: f("fmi2NewDiscreteStates", NEW_DISCRETE_STATES),
+        enter_continuous_time_mode: f("fmi2EnterContinuousTimeMode", ENTER_CONTINUOUS_TIME_MODE),
+        completed_integrator_step: f("fmi2CompletedIntegratorStep", COMPLETED_INTEGRATOR_STEP),
+    };
 }
 
 #[cfg(test)]

@@ -10,59 +10,13 @@ use crate::instance::Instance;
 use crate::lifecycle::allowed;
 use crate::model::{ContinuousModel, Jacobian};
 
-/// The Model Exchange functions are `fmi_model::instance::Core`'s, with the FMI 2.0 names,
-/// masks and event-info shape given here.
+/// The Model Exchange functions are `fmi_model::instance::Core`'s (the instance dereferences to
+/// it), with the FMI 2.0 names and masks of `allowed::MODEL_EXCHANGE`; here only what has FMI
+/// 2.0's shape: the event info, the integrator step's flags.
 impl<M: ContinuousModel> Instance<M> {
-    /// `fmi2SetTime`.
-    pub fn set_time(&mut self, time: f64) -> fmi2Status {
-        self.core.set_time("fmi2SetTime", allowed::SET_TIME, time)
-    }
-
-    /// `fmi2SetContinuousStates`: every state finite, or nothing is set.
-    pub fn set_continuous_states(&mut self, x: &[f64]) -> fmi2Status {
-        self.core
-            .set_continuous_states("fmi2SetContinuousStates", allowed::SET_CONTINUOUS_STATES, x)
-    }
-
-    /// `fmi2GetContinuousStates`.
-    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> fmi2Status {
-        self.core
-            .get_continuous_states("fmi2GetContinuousStates", allowed::GET_CONTINUOUS_STATES, x)
-    }
-
-    /// `fmi2GetDerivatives`: a non-finite derivative is `fmi2Discard`, naming the derivative.
-    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> fmi2Status {
-        self.core
-            .get_derivatives("fmi2GetDerivatives", allowed::GET_DERIVATIVES, dx)
-    }
-
-    /// `fmi2GetEventIndicators`.
-    pub fn get_event_indicators(&mut self, z: &mut [f64]) -> fmi2Status {
-        self.core
-            .get_event_indicators("fmi2GetEventIndicators", allowed::GET_EVENT_INDICATORS, z)
-    }
-
-    /// `fmi2GetNominalsOfContinuousStates`.
-    pub fn get_nominals_of_continuous_states(&mut self, nominals: &mut [f64]) -> fmi2Status {
-        self.core.get_nominals_of_continuous_states(
-            "fmi2GetNominalsOfContinuousStates",
-            allowed::GET_NOMINALS_OF_CONTINUOUS_STATES,
-            nominals,
-        )
-    }
-
-    /// `fmi2EnterEventMode`.
-    pub fn enter_event_mode(&mut self) -> fmi2Status {
-        self.core
-            .enter_event_mode("fmi2EnterEventMode", allowed::ENTER_EVENT_MODE)
-    }
-
     /// `fmi2NewDiscreteStates`, after `ffi.rs` refused a NULL `eventInfo`.
     pub fn new_discrete_states(&mut self, event_info: &mut fmi2EventInfo) -> fmi2Status {
-        let (update, status) = match self
-            .core
-            .update_discrete_states("fmi2NewDiscreteStates", allowed::NEW_DISCRETE_STATES)
-        {
+        let (update, status) = match self.core.update_discrete_states() {
             Ok(done) => done,
             Err(s) => return s,
         };
@@ -78,22 +32,13 @@ impl<M: ContinuousModel> Instance<M> {
         status
     }
 
-    /// `fmi2EnterContinuousTimeMode`.
-    pub fn enter_continuous_time_mode(&mut self) -> fmi2Status {
-        self.core
-            .enter_continuous_time_mode("fmi2EnterContinuousTimeMode", allowed::ENTER_CONTINUOUS_TIME_MODE)
-    }
-
     /// `fmi2CompletedIntegratorStep`, after `ffi.rs` refused NULL out-arguments.
     pub fn completed_integrator_step(
         &mut self,
         enter_event_mode: &mut fmi2Boolean,
         terminate_simulation: &mut fmi2Boolean,
     ) -> fmi2Status {
-        match self
-            .core
-            .completed_integrator_step("fmi2CompletedIntegratorStep", allowed::COMPLETED_INTEGRATOR_STEP)
-        {
+        match self.core.completed_integrator_step() {
             Ok(step_event) => {
                 *enter_event_mode = if step_event { fmi2True } else { fmi2False };
                 *terminate_simulation = fmi2False;

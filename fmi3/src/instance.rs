@@ -7,10 +7,8 @@
 //! the model, folds the result into an `fmi3Status`, logs the reason of any failure, and moves
 //! the instance to Error (or Fatal) when the standard says so.
 
-use std::ops::{Deref, DerefMut};
-
 use fmi_model::adapter::{self, StatusCodes};
-use fmi_model::instance::{Core, Version, fold, is_real};
+use fmi_model::instance::{Core, ModelExchangeFunctions, Version, fold, is_real};
 use fmi_model::table::CheckedValue;
 use fmi3_sys::*;
 use model_description::{BaseType, ScalarVariable, VarType};
@@ -63,6 +61,7 @@ impl Version for Fmi3 {
     const NX_ARG: &'static str = "nContinuousStates";
     const NZ_ARG: &'static str = "nEventIndicators";
     const X_ARG: &'static str = "continuousStates";
+    const ME: ModelExchangeFunctions<State> = allowed::MODEL_EXCHANGE;
 }
 
 pub struct Instance<M: Model> {
@@ -79,18 +78,6 @@ pub struct Instance<M: Model> {
     pub(crate) event_indicators: Option<EventIndicatorsFn<M>>,
 }
 
-impl<M: Model> Deref for Instance<M> {
-    type Target = Core<Fmi3, M>;
-    fn deref(&self) -> &Core<Fmi3, M> {
-        &self.core
-    }
-}
-impl<M: Model> DerefMut for Instance<M> {
-    fn deref_mut(&mut self) -> &mut Core<Fmi3, M> {
-        &mut self.core
-    }
-}
-
 /// This version's status values, for the version-neutral folding in `fmi_model::adapter`.
 pub(crate) const STATUS: StatusCodes<fmi3Status> = StatusCodes {
     ok: fmi3OK,
@@ -100,20 +87,7 @@ pub(crate) const STATUS: StatusCodes<fmi3Status> = StatusCodes {
     fatal: fmi3Fatal,
 };
 
-impl<M: Model> fmi_ffi::Guarded for Instance<M> {
-    type Status = fmi3Status;
-    const REFUSED: fmi3Status = fmi3Error;
-    const TAG: u64 = INSTANCE_TAG;
-    fn tag(&self) -> u64 {
-        self.tag
-    }
-    fn clear_tag(&mut self) {
-        self.tag = 0;
-    }
-    fn internal_error(&mut self, message: &str) -> fmi3Status {
-        self.fail(fmi3Error, message)
-    }
-}
+fmi_model::adapter_instance!(Instance, Fmi3, INSTANCE_TAG);
 
 /// The FMI 3.0 type name of a variable (FMI 2.0 Real is Float64, Integer is Int32; Enumeration
 /// travels as Int64 in FMI 3.0).

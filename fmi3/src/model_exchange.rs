@@ -50,49 +50,16 @@ impl<M: Model> Instance<M> {
     }
 }
 
-/// The Model Exchange functions are `fmi_model::instance::Core`'s, with the FMI 3.0 names,
-/// masks and event-report shape given here.
+/// The Model Exchange functions are `fmi_model::instance::Core`'s (the instance dereferences to
+/// it), with the FMI 3.0 names and masks of `allowed::MODEL_EXCHANGE`; here only what FMI 3.0
+/// adds: the Co-Simulation refusals, the update report, the integrator step's flags.
 impl<M: ContinuousModel> Instance<M> {
-    pub fn set_time(&mut self, time: f64) -> fmi3Status {
-        self.core.set_time("fmi3SetTime", allowed::SET_TIME, time)
-    }
-
-    pub fn set_continuous_states(&mut self, x: &[f64]) -> fmi3Status {
-        self.core
-            .set_continuous_states("fmi3SetContinuousStates", allowed::SET_CONTINUOUS_STATES, x)
-    }
-
-    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> fmi3Status {
-        self.core
-            .get_continuous_states("fmi3GetContinuousStates", allowed::GET_CONTINUOUS_STATES, x)
-    }
-
-    /// `fmi3GetContinuousStateDerivatives`: a non-finite derivative is `fmi3Discard`, naming it.
-    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> fmi3Status {
-        self.core
-            .get_derivatives("fmi3GetContinuousStateDerivatives", allowed::GET_DERIVATIVES, dx)
-    }
-
-    pub fn get_event_indicators(&mut self, z: &mut [f64]) -> fmi3Status {
-        self.core
-            .get_event_indicators("fmi3GetEventIndicators", allowed::GET_EVENT_INDICATORS, z)
-    }
-
-    pub fn get_nominals_of_continuous_states(&mut self, nominals: &mut [f64]) -> fmi3Status {
-        self.core.get_nominals_of_continuous_states(
-            "fmi3GetNominalsOfContinuousStates",
-            allowed::GET_NOMINALS,
-            nominals,
-        )
-    }
-
     /// `fmi3EnterEventMode` (Model Exchange: from Continuous-Time Mode).
     pub fn enter_event_mode(&mut self) -> fmi3Status {
         if self.interface == Interface::CoSimulation {
             return self.enter_event_mode_co_simulation();
         }
-        self.core
-            .enter_event_mode("fmi3EnterEventMode", allowed::ENTER_EVENT_MODE)
+        self.core.enter_event_mode()
     }
 
     /// `fmi3UpdateDiscreteStates` from [`ContinuousModel::update_discrete_states`].
@@ -101,10 +68,7 @@ impl<M: ContinuousModel> Instance<M> {
         if self.interface == Interface::CoSimulation {
             return self.update_discrete_states_unsupported();
         }
-        let (update, status) = match self
-            .core
-            .update_discrete_states("fmi3UpdateDiscreteStates", allowed::UPDATE_DISCRETE_STATES)
-        {
+        let (update, status) = match self.core.update_discrete_states() {
             Ok(done) => done,
             Err(s) => return s,
         };
@@ -118,20 +82,12 @@ impl<M: ContinuousModel> Instance<M> {
         status
     }
 
-    pub fn enter_continuous_time_mode(&mut self) -> fmi3Status {
-        self.core
-            .enter_continuous_time_mode("fmi3EnterContinuousTimeMode", allowed::ENTER_CONTINUOUS_TIME_MODE)
-    }
-
     pub fn completed_integrator_step(
         &mut self,
         enter_event_mode: &mut bool,
         terminate: &mut bool,
     ) -> fmi3Status {
-        match self
-            .core
-            .completed_integrator_step("fmi3CompletedIntegratorStep", allowed::COMPLETED_INTEGRATOR_STEP)
-        {
+        match self.core.completed_integrator_step() {
             Ok(step_event) => {
                 *enter_event_mode = step_event;
                 *terminate = false;

@@ -53,7 +53,12 @@ use State::*;
 /// instance of the other before their mask is asked.
 pub mod allowed {
     use super::*;
+    use fmi_model::instance::{Function, ModelExchangeFunctions};
     use fmi_model::state_mask;
+
+    const fn f(name: &'static str, mask: StateMask) -> Function<State> {
+        Function { name, mask }
+    }
 
     /// Every state but Fatal (fmi3FreeInstance is legal in every state and has no mask).
     pub const ANY_BUT_FATAL: StateMask = state_mask![
@@ -139,6 +144,20 @@ pub mod allowed {
     pub const GET_NOMINALS: StateMask =
         state_mask![Instantiated, EventMode, ContinuousTimeMode, Terminated, Error];
     pub const GET_NUMBER_OF: StateMask = ANY_BUT_FATAL;
+
+    /// The Model Exchange functions the version-neutral core implements: names and masks.
+    pub const MODEL_EXCHANGE: ModelExchangeFunctions<State> = ModelExchangeFunctions {
+        set_time: f("fmi3SetTime", SET_TIME),
+        set_continuous_states: f("fmi3SetContinuousStates", SET_CONTINUOUS_STATES),
+        get_continuous_states: f("fmi3GetContinuousStates", GET_CONTINUOUS_STATES),
+        get_derivatives: f("fmi3GetContinuousStateDerivatives", GET_DERIVATIVES),
+        get_event_indicators: f("fmi3GetEventIndicators", GET_EVENT_INDICATORS),
+        get_nominals: f("fmi3GetNominalsOfContinuousStates", GET_NOMINALS),
+        enter_event_mode: f("fmi3EnterEventMode", ENTER_EVENT_MODE),
+        update_discrete_states: f("fmi3UpdateDiscreteStates", UPDATE_DISCRETE_STATES),
+        enter_continuous_time_mode: f("fmi3EnterContinuousTimeMode", ENTER_CONTINUOUS_TIME_MODE),
+        completed_integrator_step: f("fmi3CompletedIntegratorStep", COMPLETED_INTEGRATOR_STEP),
+    };
 }
 
 #[cfg(test)]
