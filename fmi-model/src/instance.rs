@@ -903,13 +903,26 @@ impl<V: Version, M: ContinuousModel> Core<V, M> {
         V::STATUS.ok
     }
 
-    /// `Ok(enter_event_mode)`: whether the model asks for an event iteration (a step event).
-    pub fn completed_integrator_step(&mut self) -> Result<bool, Status<V>> {
+    /// `enter_event_mode`: whether the model asks for an event iteration (a step event);
+    /// `terminate`: never (the model ends a simulation in the event iteration). Both are written
+    /// only when the call succeeds.
+    pub fn completed_integrator_step(
+        &mut self,
+        enter_event_mode: &mut bool,
+        terminate: &mut bool,
+    ) -> Status<V> {
         let Function { name: function, mask } = V::ME.completed_integrator_step;
-        self.enter_me(function, mask, None)?;
-        self.model
-            .completed_integrator_step()
-            .map_err(|e| self.model_failure(function, e))
+        if let Err(s) = self.enter_me(function, mask, None) {
+            return s;
+        }
+        match self.model.completed_integrator_step() {
+            Ok(step_event) => {
+                *enter_event_mode = step_event;
+                *terminate = false;
+                V::STATUS.ok
+            }
+            Err(e) => self.model_failure(function, e),
+        }
     }
 }
 

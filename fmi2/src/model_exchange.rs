@@ -38,14 +38,13 @@ impl<M: ContinuousModel> Instance<M> {
         enter_event_mode: &mut fmi2Boolean,
         terminate_simulation: &mut fmi2Boolean,
     ) -> fmi2Status {
-        match self.core.completed_integrator_step() {
-            Ok(step_event) => {
-                *enter_event_mode = if step_event { fmi2True } else { fmi2False };
-                *terminate_simulation = fmi2False;
-                fmi2OK
-            }
-            Err(s) => s,
+        let (mut enter, mut terminate) = (false, false);
+        let status = self.core.completed_integrator_step(&mut enter, &mut terminate);
+        if status == fmi2OK {
+            *enter_event_mode = if enter { fmi2True } else { fmi2False };
+            *terminate_simulation = if terminate { fmi2True } else { fmi2False };
         }
+        status
     }
 }
 

@@ -52,7 +52,7 @@ impl<M: Model> Instance<M> {
 
 /// The Model Exchange functions are `fmi_model::instance::Core`'s (the instance dereferences to
 /// it), with the FMI 3.0 names and masks of `allowed::MODEL_EXCHANGE`; here only what FMI 3.0
-/// adds: the Co-Simulation refusals, the update report, the integrator step's flags.
+/// adds: the Co-Simulation refusals and the update report.
 impl<M: ContinuousModel> Instance<M> {
     /// `fmi3EnterEventMode` (Model Exchange: from Continuous-Time Mode).
     pub fn enter_event_mode(&mut self) -> fmi3Status {
@@ -80,21 +80,6 @@ impl<M: ContinuousModel> Instance<M> {
             next_event_time: update.next_event_time,
         };
         status
-    }
-
-    pub fn completed_integrator_step(
-        &mut self,
-        enter_event_mode: &mut bool,
-        terminate: &mut bool,
-    ) -> fmi3Status {
-        match self.core.completed_integrator_step() {
-            Ok(step_event) => {
-                *enter_event_mode = step_event;
-                *terminate = false;
-                fmi3OK
-            }
-            Err(s) => s,
-        }
     }
 }
 

@@ -114,6 +114,11 @@ macro_rules! get_num {
     }};
 }
 
+/// An integer of any FMI 3.0 width as a [`Value`].
+fn int<T: Into<i128>>(x: T) -> Value {
+    Value::Int(x.into())
+}
+
 /// Set one value of an integer type other than Int32 through `$f`, refused when out of range.
 macro_rules! set_int {
     ($self:ident, $call:expr, $f:ident, $t:ty, $vr:ident, $i:expr) => {{
@@ -365,31 +370,13 @@ impl Api for V3 {
             VarType::Real => get_num!(s, v3::GET_FLOAT64, get_float64, f64, vrs, out, Value::Real),
             VarType::Float32 => get_num!(s, v3::GET_FLOAT32, get_float32, f32, vrs, out, Value::Float32),
             VarType::Integer => get_num!(s, v3::GET_INT32, get_int32, i32, vrs, out, Value::Integer),
-            VarType::Int8 => get_num!(s, v3::GET_INT8, get_int8, i8, vrs, out, |x| Value::Int(x.into())),
-            VarType::UInt8 => get_num!(s, v3::GET_UINT8, get_uint8, u8, vrs, out, |x| Value::Int(
-                x.into()
-            )),
-            VarType::Int16 => get_num!(s, v3::GET_INT16, get_int16, i16, vrs, out, |x| Value::Int(
-                x.into()
-            )),
-            VarType::UInt16 => {
-                get_num!(s, v3::GET_UINT16, get_uint16, u16, vrs, out, |x| Value::Int(
-                    x.into()
-                ))
-            }
-            VarType::UInt32 => {
-                get_num!(s, v3::GET_UINT32, get_uint32, u32, vrs, out, |x| Value::Int(
-                    x.into()
-                ))
-            }
-            VarType::Int64 => get_num!(s, v3::GET_INT64, get_int64, i64, vrs, out, |x| Value::Int(
-                x.into()
-            )),
-            VarType::UInt64 => {
-                get_num!(s, v3::GET_UINT64, get_uint64, u64, vrs, out, |x| Value::Int(
-                    x.into()
-                ))
-            }
+            VarType::Int8 => get_num!(s, v3::GET_INT8, get_int8, i8, vrs, out, int),
+            VarType::UInt8 => get_num!(s, v3::GET_UINT8, get_uint8, u8, vrs, out, int),
+            VarType::Int16 => get_num!(s, v3::GET_INT16, get_int16, i16, vrs, out, int),
+            VarType::UInt16 => get_num!(s, v3::GET_UINT16, get_uint16, u16, vrs, out, int),
+            VarType::UInt32 => get_num!(s, v3::GET_UINT32, get_uint32, u32, vrs, out, int),
+            VarType::Int64 => get_num!(s, v3::GET_INT64, get_int64, i64, vrs, out, int),
+            VarType::UInt64 => get_num!(s, v3::GET_UINT64, get_uint64, u64, vrs, out, int),
             VarType::Boolean => {
                 let mut v = vec![false; vrs.len()];
                 s.get_booleans(vrs, &mut v)?;
