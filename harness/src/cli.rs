@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 
 use crate::fmu::archive::FmuArchive;
 use crate::plan::{Override, build_plan};
@@ -47,6 +47,18 @@ pub fn init_logging(verbose: u8) {
 
 /// `harness run`.
 pub fn run_one(scenario: &Path, out: Option<&Path>, overrides: &[Override], logging: bool) -> Result<()> {
+    run_one_paced(scenario, out, overrides, logging, None)
+}
+
+/// `harness run`, paced to the wall clock with `real_time` (`--real-time`); Ctrl-C stops it at
+/// the next communication point either way.
+pub fn run_one_paced(
+    scenario: &Path,
+    out: Option<&Path>,
+    overrides: &[Override],
+    logging: bool,
+    real_time: Option<crate::realtime::RealTime>,
+) -> Result<()> {
     let sc = ScenarioFile::load(scenario)?;
     // Everything that needs only the files is checked before any FMU binary is loaded.
     let system = LoadedSystem::open(&sc.system_path())?;
@@ -56,7 +68,15 @@ pub fn run_one(scenario: &Path, out: Option<&Path>, overrides: &[Override], logg
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from(format!("{}.csv", sc.id())));
     let t = std::time::Instant::now();
-    let report = crate::run::execute(&plan, &out, logging)?;
+    let interrupt = crate::realtime::install_interrupt_handler();
+    let mut pacer = crate::realtime::Pacer::new(real_time, plan.step, Some(interrupt));
+    let report = crate::run::execute_paced(&plan, Some(&out), logging, false, &mut pacer)?;
+    if let Some(rt) = pacer.report() {
+        let json = crate::realtime::report_path(&out);
+        std::fs::write(&json, serde_json::to_string_pretty(&rt)? + "\n")
+            .with_context(|| format!("cannot write {}", json.display()))?;
+        println!("{} → {}", rt.summary(), json.display());
+    }
     match report.error {
         None => {
             if let Some(e) = &report.ended {

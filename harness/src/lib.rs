@@ -9,6 +9,7 @@ pub mod fmu;
 pub mod input;
 pub mod master;
 pub mod plan;
+pub mod realtime;
 pub mod recorder;
 pub mod result_csv;
 pub mod run;

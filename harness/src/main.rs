@@ -46,6 +46,22 @@ enum Command {
         /// input that the scenario schedules replaces the schedule by that constant. Repeatable.
         #[arg(long = "set", value_name = "INSTANCE.VARIABLE=VALUE")]
         overrides: Vec<Override>,
+        /// Pace the run to the wall clock: each communication point waits for its absolute
+        /// deadline (start + simulated time / factor). The lateness of the points, the overruns and
+        /// the achieved factor are printed and written beside the CSV (<out stem>.realtime.json).
+        #[arg(long)]
+        real_time: bool,
+        /// Simulated seconds per wall-clock second with --real-time (2: twice as fast as real time).
+        #[arg(long, value_name = "F", default_value_t = 1.0, requires = "real_time")]
+        real_time_factor: f64,
+        /// With --real-time, spin (busy-wait) the last 100 us before each deadline instead of
+        /// sleeping: less lateness, one core kept busy.
+        #[arg(long, requires = "real_time")]
+        real_time_spin: bool,
+        /// With --real-time, what a late communication point does: continue (catch up), skip
+        /// (give up the periods missed) or fail (stop the run, naming the late point).
+        #[arg(long, value_enum, default_value_t = harness::realtime::Overrun::Continue, requires = "real_time")]
+        overrun: harness::realtime::Overrun,
     },
     /// Simulate one FMU without a system file, as `fmpy simulate` does, and write its CSV in
     /// fmpy's result layout. Times default to the FMU's DefaultExperiment.
@@ -103,7 +119,16 @@ fn main() -> ExitCode {
             scenario,
             out,
             overrides,
-        } => cli::run_one(&scenario, out.as_deref(), &overrides, args.verbose > 0),
+            real_time,
+            real_time_factor,
+            real_time_spin,
+            overrun,
+        } => (|| {
+            let pacing = real_time
+                .then(|| harness::realtime::RealTime::new(real_time_factor, real_time_spin, overrun))
+                .transpose()?;
+            cli::run_one_paced(&scenario, out.as_deref(), &overrides, args.verbose > 0, pacing)
+        })(),
         Command::Simulate {
             fmu,
             out,

@@ -1,5 +1,5 @@
 //! One CSV per run in the layout `fmpy simulate` writes: a header of quoted names, `"time"` first,
-//! then `<instance>.<variable>` columns; values in the shortest round-trip float format (ryu: `0.1`, `1e-7`, `NaN`, `inf`).
+//! then `<instance>.<variable>` columns; values in the shortest round-trip float format (zmij: `0.1`, `1e-7`, `1e+21`, `NaN`, `inf`).
 //!
 //! Rows are flushed every [`FLUSH_EVERY`] rows, so that a failing run leaves what it computed.
 //! A run that does not finish is **marked incomplete by its file name**: `out.csv` is renamed to
@@ -7,20 +7,29 @@
 //! complete-looking file always holds a complete run.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
 pub const FLUSH_EVERY: usize = 200;
 
+/// Bytes gathered before one `write` to the file.
+const BUFFER: usize = 1 << 16;
+
 /// A CSV file being written: created with its header (after removing a stale
-/// `*.incomplete.csv`), rows flushed every [`FLUSH_EVERY`], and either finished or abandoned
-/// (renamed to `*.incomplete.csv`). The run CSV ([`CsvRecorder`]) and fmpy's result layout
-/// (`crate::result_csv`) format their rows differently and share this.
+/// `*.incomplete.csv`), rows flushed every [`FLUSH_EVERY`] rows (or 64 KiB, whichever comes
+/// first), and either finished or abandoned (renamed to `*.incomplete.csv`). The run CSV
+/// ([`CsvRecorder`]) and fmpy's result layout (`crate::result_csv`) format their rows differently
+/// and share this.
+///
+/// Rows are formatted straight into one byte buffer ([`Self::row_buffer`]), which goes to the file
+/// in one `write` call when full: no per-value write call, no per-row copy through a
+/// `BufWriter`, no UTF-8 check, no allocation after the first rows.
 pub struct CsvFile {
     path: PathBuf,
-    out: BufWriter<File>,
+    file: File,
+    buf: Vec<u8>,
     rows_since_flush: usize,
 }
 
@@ -32,11 +41,12 @@ impl CsvFile {
         }
         let _ = std::fs::remove_file(incomplete_path(path));
         let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-        let mut out = BufWriter::with_capacity(1 << 16, file);
-        out.write_all(header.as_bytes())?;
+        let mut buf = Vec::with_capacity(BUFFER + 4096);
+        buf.extend_from_slice(header.as_bytes());
         Ok(Self {
             path: path.to_path_buf(),
-            out,
+            file,
+            buf,
             rows_since_flush: 0,
         })
     }
@@ -47,34 +57,56 @@ impl CsvFile {
 
     /// Write one row (a whole line, newline included), flushing every [`FLUSH_EVERY`] rows.
     pub fn write_line(&mut self, line: &str) -> Result<()> {
-        self.out.write_all(line.as_bytes())?;
+        self.buf.extend_from_slice(line.as_bytes());
+        self.end_row()
+    }
+
+    /// The buffer to append one row's bytes to (then call [`Self::end_row`]).
+    #[inline]
+    pub fn row_buffer(&mut self) -> &mut Vec<u8> {
+        &mut self.buf
+    }
+
+    /// One row has been appended to [`Self::row_buffer`]: write the buffer out when it is full or
+    /// every [`FLUSH_EVERY`] rows.
+    #[inline]
+    pub fn end_row(&mut self) -> Result<()> {
         self.rows_since_flush += 1;
-        if self.rows_since_flush >= FLUSH_EVERY {
-            self.out.flush()?;
-            self.rows_since_flush = 0;
+        if self.buf.len() >= BUFFER || self.rows_since_flush >= FLUSH_EVERY {
+            self.flush()?;
         }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        self.file
+            .write_all(&self.buf)
+            .with_context(|| format!("cannot write {}", self.path.display()))?;
+        self.buf.clear();
+        self.rows_since_flush = 0;
         Ok(())
     }
 
     /// Flush and close a complete run.
     pub fn finish(mut self) -> Result<PathBuf> {
-        self.out.flush()?;
+        self.flush()?;
         Ok(self.path)
     }
 
     /// Flush what was computed and rename the file to `*.incomplete.csv`; returns the new path.
     pub fn abandon(mut self) -> Result<PathBuf> {
-        self.out.flush()?;
+        self.flush()?;
         let dest = incomplete_path(&self.path);
-        drop(self.out);
+        drop(self.file);
         std::fs::rename(&self.path, &dest)?;
         Ok(dest)
     }
 }
 
+/// The run CSV: `time` and the plan's columns, each value in the shortest decimal that parses
+/// back to the same float64 (zmij, the Schubfach/yy algorithm; `1e-7`, `1e+21`, `NaN`, `inf`).
 pub struct CsvRecorder {
     file: CsvFile,
-    line: String,
     columns: usize,
 }
 
@@ -87,6 +119,16 @@ pub fn incomplete_path(path: &Path) -> PathBuf {
     path.with_file_name(format!("{stem}.incomplete.csv"))
 }
 
+/// Append the shortest round-trip decimal of `v`.
+#[inline(always)]
+fn push_f64(buf: &mut Vec<u8>, v: f64) {
+    let mut f = zmij::Buffer::new();
+    buf.extend_from_slice(f.format(v).as_bytes());
+}
+
+/// The longest value zmij writes (`-2.2250738585072014e-308`), with its comma.
+const MAX_VALUE_LEN: usize = 25;
+
 impl CsvRecorder {
     pub fn create(path: &Path, columns: &[String]) -> Result<Self> {
         let mut header = String::from("\"time\"");
@@ -98,7 +140,6 @@ impl CsvRecorder {
         header.push('\n');
         Ok(Self {
             file: CsvFile::create(path, &header)?,
-            line: String::with_capacity(4096),
             columns: columns.len(),
         })
     }
@@ -107,17 +148,18 @@ impl CsvRecorder {
         self.file.path()
     }
 
+    #[inline]
     pub fn write_row(&mut self, time: f64, values: &[f64]) -> Result<()> {
         debug_assert_eq!(values.len(), self.columns);
-        self.line.clear();
-        let mut f = ryu::Buffer::new();
-        self.line.push_str(f.format(time));
+        let buf = self.file.row_buffer();
+        buf.reserve((values.len() + 1) * MAX_VALUE_LEN + 1);
+        push_f64(buf, time);
         for &v in values {
-            self.line.push(',');
-            self.line.push_str(f.format(v));
+            buf.push(b',');
+            push_f64(buf, v);
         }
-        self.line.push('\n');
-        self.file.write_line(&self.line)
+        buf.push(b'\n');
+        self.file.end_row()
     }
 
     /// Flush and close a complete run.
@@ -165,5 +207,61 @@ mod tests {
             std::fs::read_to_string(inc).unwrap().lines().count(),
             FLUSH_EVERY + 6
         );
+    }
+
+    /// Every value read back from the file is the float64 written, bit for bit: 200 000 random
+    /// bit patterns (every exponent and sign, subnormals), the extremes, ±0 and ±inf; NaN reads
+    /// back as a NaN. Seen failing with the values written by `{:.15e}` (15 digits are too few).
+    #[test]
+    fn every_value_parses_back_to_the_same_bits() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("bits.csv");
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut rows = Vec::new();
+        for _ in 0..20_000 {
+            let row: Vec<f64> = (0..10)
+                .map(|_| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    f64::from_bits(x)
+                })
+                .collect();
+            rows.push(row);
+        }
+        rows.push(vec![
+            0.0,
+            -0.0,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1e21,
+        ]);
+        let mut r = CsvRecorder::create(&p, &(0..10).map(|j| format!("c{j}")).collect::<Vec<_>>()).unwrap();
+        for (k, row) in rows.iter().enumerate() {
+            r.write_row(k as f64 * 0.01, row).unwrap();
+        }
+        r.finish().unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        let mut lines = text.lines();
+        lines.next();
+        let mut n = 0;
+        for (k, (line, row)) in lines.zip(&rows).enumerate() {
+            let vals: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
+            assert_eq!(vals[0].to_bits(), (k as f64 * 0.01).to_bits());
+            for (got, want) in vals[1..].iter().zip(row) {
+                if want.is_nan() {
+                    assert!(got.is_nan(), "row {k}: {got} for NaN");
+                } else {
+                    assert_eq!(got.to_bits(), want.to_bits(), "row {k}: {got:e} for {want:e}");
+                }
+            }
+            n += 1;
+        }
+        assert_eq!(n, rows.len());
     }
 }

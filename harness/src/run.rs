@@ -24,6 +24,7 @@ use crate::algorithm::Direction;
 use crate::fmu::{AnyInstance, Slave, VarType};
 use crate::master::{self, Stepped};
 use crate::plan::Plan;
+use crate::realtime::{NoPace, Pace};
 use crate::recorder::CsvRecorder;
 
 pub use crate::master::Ended;
@@ -254,6 +255,17 @@ pub fn execute_with(plan: &Plan, out: &Path, logging: bool, keep_samples: bool) 
 /// Run `plan` with its observers: the CSV when `csv` names one, the samples in memory when
 /// `keep_samples`, progress messages; then terminate the instances.
 pub fn execute_into(plan: &Plan, csv: Option<&Path>, logging: bool, keep_samples: bool) -> Result<RunReport> {
+    execute_paced(plan, csv, logging, keep_samples, &mut NoPace)
+}
+
+/// [`execute_into`] with `pace` called before each communication point ([`Stepper::run_paced`]).
+pub fn execute_paced(
+    plan: &Plan,
+    csv: Option<&Path>,
+    logging: bool,
+    keep_samples: bool,
+    pace: &mut dyn Pace,
+) -> Result<RunReport> {
     let mut samples = keep_samples.then(|| Samples::for_plan(plan));
     let mut stepper = Stepper::with_logging(plan, logging)?;
     let mut rec = csv.map(|p| CsvRecorder::create(p, &plan.columns)).transpose()?;
@@ -265,7 +277,7 @@ pub fn execute_into(plan: &Plan, csv: Option<&Path>, logging: bool, keep_samples
     if let Some(s) = samples.as_mut() {
         observers.push(s);
     }
-    let run = stepper.run(&mut observers);
+    let run = stepper.run_paced(&mut observers, pace);
     drop(observers);
     let result = run.result.and_then(|ended| {
         stepper.terminate()?;
@@ -365,9 +377,18 @@ impl<'p, S: Slave> Stepper<'p, S> {
     /// The instances are not terminated (the caller terminates them, or resets them for the next
     /// run).
     pub fn run(&mut self, observers: &mut [&mut dyn Observer]) -> Run {
+        self.run_paced(observers, &mut NoPace)
+    }
+
+    /// [`Self::run`], calling `pace` before each communication point (before its inputs are set):
+    /// `harness run --real-time` waits there for the point's wall-clock deadline, and Ctrl-C
+    /// stops the run there ([`crate::realtime::Pacer`]). An error of `pace` stops the run like a
+    /// failed FMU call, with every earlier point recorded.
+    pub fn run_paced(&mut self, observers: &mut [&mut dyn Observer], pace: &mut dyn Pace) -> Run {
         let mut steps_done = 0;
         let result = (|| -> Result<Option<Ended>> {
             for k in 0..=self.plan.n_steps {
+                pace.at_point(k, self.plan.start_time + k as f64 * self.plan.step)?;
                 let t = self.communicate(k)?;
                 for o in observers.iter_mut() {
                     o.observe(k, t, &self.buffers.row)?;

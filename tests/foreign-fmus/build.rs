@@ -47,4 +47,6 @@ fn main() {
         &["-DBROKEN_PENDING", "-DBROKEN_CANCEL"],
     );
     build("stiff_decay", "stiff_decay_fatal.so", &["-DBROKEN_FATAL"]);
+    // ... and one whose every fmi2DoStep sleeps 20 ms (the real-time lateness tests).
+    build("stiff_decay", "stiff_decay_slow.so", &["-DSLEEP_IN_STEP_MS=20"]);
 }

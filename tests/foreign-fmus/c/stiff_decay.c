@@ -5,6 +5,9 @@
 #define MODEL_GUID "{d5b2e7f9-foreign-stiff-decay}"
 typedef struct { double x0, lambda, max_step, x; } Model;
 #include "fmu_common.h"
+#ifdef SLEEP_IN_STEP_MS
+#include <time.h>
+#endif
 
 enum { VR_X = 0, VR_X0 = 1, VR_LAMBDA = 2, VR_MAX_STEP = 3 };
 
@@ -22,6 +25,13 @@ static fmi2Status model_step(Model *m, double t, double h, double *last, int *te
         return fmi2Discard;
     }
     m->x = m->x * (1 - m->lambda * h);
+#ifdef SLEEP_IN_STEP_MS
+    /* The slow build (stiff_decay_slow.so): every step blocks for SLEEP_IN_STEP_MS of wall time,
+     * so a real-time master must report each step as late. */
+    struct timespec d = {SLEEP_IN_STEP_MS / 1000, (SLEEP_IN_STEP_MS % 1000) * 1000000L};
+    while (nanosleep(&d, &d) != 0) {
+    }
+#endif
     return fmi2OK;
 }
 static int model_get_real(const Model *m, fmi2ValueReference vr, double *v) {

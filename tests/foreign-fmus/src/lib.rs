@@ -88,6 +88,15 @@ pub const STIFF_DECAY_FATAL: TestFmu = TestFmu {
     binary_dir: "linux64",
 };
 
+/// A build of [`STIFF_DECAY`] whose every fmi2DoStep also sleeps 20 ms of wall time: longer than
+/// a 10 ms communication step, so a real-time master must report every step late. Not in [`ALL`].
+pub const STIFF_DECAY_SLOW: TestFmu = TestFmu {
+    identifier: "stiff_decay",
+    binary: concat!(env!("OUT_DIR"), "/stiff_decay_slow.so"),
+    model_description: include_str!("../xml/stiff_decay.xml"),
+    binary_dir: "linux64",
+};
+
 /// Every FMI 2.0 test FMU.
 pub const ALL: &[TestFmu] = &[FALLING_BALL, ALL_TYPES, FEEDTHROUGH, STIFF_DECAY];
 
