@@ -8,6 +8,7 @@ pub mod external;
 pub mod fmu;
 pub mod input;
 pub mod master;
+pub mod parquet_out;
 pub mod plan;
 pub mod realtime;
 pub mod recorder;

@@ -38,7 +38,8 @@ enum Command {
     Run {
         /// The scenario file, e.g. scenarios/S1.toml.
         scenario: PathBuf,
-        /// Where to write the CSV [default: <scenario name>.csv in the current directory].
+        /// Where to write the CSV [default: <scenario name>.csv in the current directory]; a name
+        /// ending in .parquet writes the same columns as a Parquet file (float64, bit for bit).
         #[arg(short, long)]
         out: Option<PathBuf>,
         /// Override a parameter or input start value after everything else, e.g.

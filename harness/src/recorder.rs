@@ -110,13 +110,17 @@ pub struct CsvRecorder {
     columns: usize,
 }
 
-/// The file name that marks `path` incomplete: `x.csv` → `x.incomplete.csv`.
+/// The file name that marks `path` incomplete: `x.csv` → `x.incomplete.csv`, `x.parquet` →
+/// `x.incomplete.parquet` (no extension: `.csv`).
 pub fn incomplete_path(path: &Path) -> PathBuf {
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    path.with_file_name(format!("{stem}.incomplete.csv"))
+    let ext = path
+        .extension()
+        .map_or_else(|| "csv".into(), |e| e.to_string_lossy());
+    path.with_file_name(format!("{stem}.incomplete.{ext}"))
 }
 
 /// Append the shortest round-trip decimal of `v`.

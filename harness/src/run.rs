@@ -12,7 +12,7 @@
 //! without termination is an error here (a system's step is not retried).
 //!
 //! The loop is written once, [`Stepper::run`]; what is recorded are its [`Observer`]s: the CSV
-//! file ([`CsvRecorder`]), the in-memory series ([`Samples`]; the Python `simulate` and the paper
+//! file ([`CsvRecorder`], or [`ParquetRecorder`] for `-o x.parquet`: [`Recorder`]), the in-memory series ([`Samples`]; the Python `simulate` and the paper
 //! study), the sweep's rows (`ehra-study`), progress messages ([`LogProgress`]). Initialisation
 //! and the reading of a step's outcome are shared with `harness simulate` ([`crate::master`]).
 
@@ -23,6 +23,7 @@ use anyhow::Result;
 use crate::algorithm::Direction;
 use crate::fmu::{AnyInstance, Slave, VarType};
 use crate::master::{self, Stepped};
+use crate::parquet_out::ParquetRecorder;
 use crate::plan::Plan;
 use crate::realtime::{NoPace, Pace};
 use crate::recorder::CsvRecorder;
@@ -84,6 +85,49 @@ impl Observer for CsvRecorder {
     #[inline]
     fn observe(&mut self, _k: u64, t: f64, row: &[f64]) -> Result<()> {
         self.write_row(t, row)
+    }
+}
+
+/// The run's file: CSV, or Parquet for a name ending in `.parquet`.
+pub enum Recorder {
+    Csv(CsvRecorder),
+    Parquet(Box<ParquetRecorder>),
+}
+
+impl Recorder {
+    /// A recorder for `path`, by its extension.
+    pub fn create(path: &Path, columns: &[String]) -> Result<Self> {
+        Ok(if crate::parquet_out::is_parquet(path) {
+            Self::Parquet(Box::new(ParquetRecorder::create(path, columns)?))
+        } else {
+            Self::Csv(CsvRecorder::create(path, columns)?)
+        })
+    }
+
+    /// Close a complete run; returns its path.
+    pub fn finish(self) -> Result<PathBuf> {
+        match self {
+            Self::Csv(r) => r.finish(),
+            Self::Parquet(r) => r.finish(),
+        }
+    }
+
+    /// Close what was computed as `*.incomplete.csv` / `*.incomplete.parquet`; returns the path.
+    pub fn abandon(self) -> Result<PathBuf> {
+        match self {
+            Self::Csv(r) => r.abandon(),
+            Self::Parquet(r) => r.abandon(),
+        }
+    }
+}
+
+impl Observer for Recorder {
+    #[inline]
+    fn observe(&mut self, _k: u64, t: f64, row: &[f64]) -> Result<()> {
+        match self {
+            Self::Csv(r) => r.write_row(t, row),
+            Self::Parquet(r) => r.write_row(t, row),
+        }
     }
 }
 
@@ -268,7 +312,7 @@ pub fn execute_paced(
 ) -> Result<RunReport> {
     let mut samples = keep_samples.then(|| Samples::for_plan(plan));
     let mut stepper = Stepper::with_logging(plan, logging)?;
-    let mut rec = csv.map(|p| CsvRecorder::create(p, &plan.columns)).transpose()?;
+    let mut rec = csv.map(|p| Recorder::create(p, &plan.columns)).transpose()?;
     let mut progress = LogProgress::new("run", plan);
     let mut observers: Vec<&mut dyn Observer> = vec![&mut progress];
     if let Some(r) = rec.as_mut() {
@@ -287,7 +331,7 @@ pub fn execute_paced(
     let steps_done = run.steps_done;
     match result {
         Ok(ended) => Ok(RunReport {
-            csv: rec.map(CsvRecorder::finish).transpose()?,
+            csv: rec.map(Recorder::finish).transpose()?,
             complete: true,
             steps_done,
             error: None,
@@ -295,7 +339,7 @@ pub fn execute_paced(
             samples,
         }),
         Err(e) => Ok(RunReport {
-            csv: rec.map(CsvRecorder::abandon).transpose()?,
+            csv: rec.map(Recorder::abandon).transpose()?,
             complete: false,
             steps_done,
             error: Some(format!("{e:#}")),

@@ -13,77 +13,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use fmi2_sys::*;
-use integration_tests::raw::{Raw, load};
-
-const H: f64 = 0.01;
-const STEPS: usize = 2000;
-
-/// A closed loop whose plant or controller calls can be timed separately.
-struct Loop {
-    plant: Raw,
-    controller: Raw,
-    vr: [u32; 3],
-    law: i32,
-    k: usize,
-}
-
-impl Loop {
-    fn new(law: i32) -> Self {
-        let plant = Raw::new(&load("ehra_plant"));
-        let controller = Raw::new(&load("ehra_controller"));
-        plant.initialise();
-        controller.initialise_with(&[], &[("controller", law)], &[]);
-        let vr = [
-            plant.vr("theta_meas"),
-            controller.vr("theta_meas"),
-            controller.vr("pump_speed_cmd"),
-        ];
-        Self {
-            plant,
-            controller,
-            vr,
-            law,
-            k: 0,
-        }
-    }
-
-    fn restart_if_done(&mut self) {
-        if self.k == STEPS {
-            assert_eq!(self.plant.reset(), fmi2OK);
-            assert_eq!(self.controller.reset(), fmi2OK);
-            self.plant.initialise();
-            self.controller
-                .initialise_with(&[], &[("controller", self.law)], &[]);
-            self.k = 0;
-        }
-    }
-
-    /// Controller sample: set y, get u, step. Returns u.
-    fn controller_sample(&mut self) -> f64 {
-        let (c, lib) = (self.controller.c, self.controller.lib());
-        let mut y = 0.0;
-        let mut u = 0.0;
-        // SAFETY: live instances, one value reference and one value each.
-        unsafe {
-            (self.plant.lib().get_real)(self.plant.c, &self.vr[0], 1, &mut y);
-            (lib.set_real)(c, &self.vr[1], 1, &y);
-            (lib.get_real)(c, &self.vr[2], 1, &mut u);
-            assert_eq!((lib.do_step)(c, self.k as f64 * H, H, fmi2True), fmi2OK);
-        }
-        u
-    }
-
-    fn plant_input(&mut self, u: f64) {
-        assert_eq!(self.plant.set_real("pump_speed_cmd", u), fmi2OK);
-    }
-
-    fn plant_step(&mut self) {
-        // SAFETY: live instance.
-        let s = unsafe { (self.plant.lib().do_step)(self.plant.c, self.k as f64 * H, H, fmi2True) };
-        assert_eq!(s, fmi2OK);
-    }
-}
+use integration_tests::step_loop::{Loop, STEPS};
 
 fn median(mut v: Vec<Duration>) -> Duration {
     v.sort();

@@ -17,6 +17,7 @@ pub mod raw;
 pub mod rk4;
 pub mod scenario_loop;
 pub mod standard;
+pub mod step_loop;
 pub mod work_precision;
 
 /// One message the FMU sent to the logger.
