@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Creates (idempotently) the test environment: the Python environment the FMU verification needs
-#   (.venv/ with pinned fmpy, pytest, pytest-timeout, lxml, libcosimpy, numpy, pandas, dask[distributed],
+#   (.venv/ with pinned fmpy, pytest, pytest-timeout, lxml, libcosimpy, numpy, pandas, pyarrow, dask[distributed],
 #   maturin, auditwheel and pythonfmu from PyPI, and the project's own Python package: a manylinux
 #   wheel built from python/ into target/wheels/ and installed from that file), xmllint (Debian
 #   package libxml2-utils), valgrind (Debian package valgrind) for the memory-safety test of the
@@ -93,4 +93,4 @@ if ! ls "$wheel_dir"/numpy-"$numpy_pin"-*.whl >/dev/null 2>&1; then
         -d "$wheel_dir" "numpy==$numpy_pin"
 fi
 
-"$venv/bin/python" -c "import fmpy, pytest, pytest_timeout, pandas, auditwheel, lxml, libcosimpy, dask.distributed, ehra_harness; print('setup_venv: fmpy', fmpy.__version__, 'and ehra_harness ready in', '$venv')"
+"$venv/bin/python" -c "import fmpy, pytest, pytest_timeout, pandas, pyarrow, auditwheel, lxml, libcosimpy, dask.distributed, ehra_harness; print('setup_venv: fmpy', fmpy.__version__, 'and ehra_harness ready in', '$venv')"

@@ -7,11 +7,12 @@ goes.
 - the same file, `$EHRA_FMU_DIR/ehra_closed_loop.ssp` (default target/fmu): the same FMUs and
   bindings (timing 2, HOSMC + EHGO, S1), same step, same stop time;
 - `harness run` of a scenario that names the .ssp with `stop_time = 200`, recording the
-  system's outputs to CSV (its default) and, as a second harness variant, recording nothing;
+  system's outputs to CSV (its default), the same to Parquet (`-o rec.parquet`) and recording
+  nothing;
 - libcosim (libcosimpy, `CosimExecution.from_ssp_file`, `simulate_until(200 s)`, the whole loop
-  inside libcosim's C++) with a time-series observer on the same outputs and, as a second
-  variant, with no observer;
-- each round runs the four in turn (alternating, so load drifts hit all alike); every process
+  inside libcosim's C++) with a time-series observer on every output of both instances (the
+  same variables the harness records) and, as a second variant, with no observer;
+- each round runs the variants in turn (alternating, so load drifts hit all alike); every process
   is timed whole (start to exit, including unpacking the FMUs); medians are printed with the
   ratio libcosim / harness (target: the harness ≥ 5× faster);
 - the breakdown: one-step `harness run` (startup: unpack, load, instantiate, initialise, finish)
@@ -34,27 +35,29 @@ import time
 REPO = pathlib.Path(__file__).resolve().parents[2]
 STOP, STEP = 200.0, 0.01
 TIMEOUT = 300  # s, for every child process
-OUTPUTS = ["theta_meas", "p1_meas", "p2_meas"]
 
 LIBCOSIM = """
 import sys
 from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimObserver import CosimObserver
 from libcosimpy.CosimLogging import log_output_level, CosimLogLevel
-from libcosimpy.CosimEnums import CosimVariableType
+from libcosimpy.CosimEnums import CosimVariableCausality, CosimVariableType
 log_output_level(CosimLogLevel.ERROR)
 ex = CosimExecution.from_ssp_file(sys.argv[1])
 if sys.argv[3] == "record":
     obs = CosimObserver.create_time_series()
     ex.add_observer(obs)
-    index = {s.name.decode(): s.index for s in ex.slave_infos()}
-    for inst, names in [("plant", %r), ("controller", ["pump_speed_cmd"])]:
-        for v in ex.slave_variables(index[inst]):
-            if v.name.decode() in names:
-                obs.start_time_series(index[inst], value_reference=v.reference, variable_type=CosimVariableType(v.type))
+    n = 0
+    for s in ex.slave_infos():
+        for v in ex.slave_variables(s.index):
+            # every output of every instance: the columns `harness run` records (record = "outputs")
+            if v.causality == CosimVariableCausality.OUTPUT.value:
+                obs.start_time_series(s.index, value_reference=v.reference, variable_type=CosimVariableType(v.type))
+                n += 1
+    print(f"recorded: {n}")
 assert ex.simulate_until(int(round(float(sys.argv[2]) * 1e9)))
 assert abs(ex.status().current_time * 1e-9 - float(sys.argv[2])) < 1e-6, ex.status().current_time
-""" % (OUTPUTS,)
+"""
 
 
 def timed(cmd, **kw):
@@ -141,9 +144,10 @@ def main():
         sc_one = scenario(tmp, ssp, STEP, False)
         runs = {
             "harness run (records outputs to CSV)": [args.harness, "run", str(sc_rec), "-o", str(tmp / "rec.csv")],
+            "harness run (records outputs to Parquet)": [args.harness, "run", str(sc_rec), "-o", str(tmp / "rec.parquet")],
             "harness run (records nothing)": [args.harness, "run", str(sc_norec), "-o", str(tmp / "norec.csv")],
             "harness run, 1 step (startup)": [args.harness, "run", str(sc_one), "-o", str(tmp / "one.csv")],
-            "libcosim (time-series observer on the outputs)": [sys.executable, str(script), str(ssp), str(STOP), "record"],
+            "libcosim (time-series observer on every output)": [sys.executable, str(script), str(ssp), str(STOP), "record"],
             "libcosim (no observer)": [sys.executable, str(script), str(ssp), str(STOP), "none"],
             "libcosim, 1 step (startup)": [sys.executable, str(script), str(ssp), str(STEP), "none"],
             "python -c pass (interpreter start)": [sys.executable, "-c", "import libcosimpy.CosimExecution"],
@@ -156,13 +160,20 @@ def main():
                 times[k].append(timed(cmd))
         rows = (tmp / "rec.csv").read_text().count("\n") - 1
         assert rows == round(STOP / STEP) + 1, rows
+        # libcosim records as many variables as the harness's CSV has columns besides time
+        out = subprocess.run(runs["libcosim (time-series observer on every output)"], capture_output=True, text=True,
+                             timeout=TIMEOUT).stdout
+        columns = (tmp / "rec.csv").read_text().splitlines()[0].count(",")
+        assert f"recorded: {columns}" in out, (out, columns)
         med = {k: statistics.median(v) for k, v in times.items()}
         print(f"{args.rounds} alternating rounds, {round(STOP / STEP)} steps of {STEP} s, whole processes, median [min-max] wall:")
         for k, v in times.items():
             print(f"  {med[k] * 1e3:8.1f} ms [{min(v) * 1e3:.1f}-{max(v) * 1e3:.1f}]  {k}")
         h, hn = med["harness run (records outputs to CSV)"], med["harness run (records nothing)"]
-        lc, lcn = med["libcosim (time-series observer on the outputs)"], med["libcosim (no observer)"]
-        print(f"ratio libcosim / harness, recording: {lc / h:.2f}x; nothing recorded: {lcn / hn:.2f}x (target >= 5x)")
+        lc, lcn = med["libcosim (time-series observer on every output)"], med["libcosim (no observer)"]
+        hp = med["harness run (records outputs to Parquet)"]
+        print(f"ratio libcosim / harness, recording: {lc / h:.2f}x (CSV), {lc / hp:.2f}x (Parquet); "
+              f"nothing recorded: {lcn / hn:.2f}x (target >= 5x)")
         start = med["harness run, 1 step (startup)"]
         print(f"harness: startup {start * 1e3:.1f} ms, loop {(hn - start) * 1e3:.1f} ms "
               f"({(hn - start) / round(STOP / STEP) * 1e6:.2f} us/step), recording {(h - hn) * 1e3:.1f} ms")
