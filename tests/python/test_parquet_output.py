@@ -1,6 +1,6 @@
 """`harness run … -o run.parquet`: pandas (through pyarrow) reads the Parquet file, and it holds
 the same columns, in the same order, with the same float64 bits as the CSV of the same run read
-back by pandas (`float_precision="round_trip"`). S1 with noisy sensors (seeded), so that the
+back (numpy's correctly rounded parser). S1 with noisy sensors (seeded), so that the
 values use all 17 digits; and an interrupted run's `*.incomplete.parquet` is readable."""
 
 import signal
@@ -31,13 +31,14 @@ def test_the_parquet_file_holds_the_csvs_values_bit_for_bit(tmp_path):
         r = run(sc, tmp_path / out, *noise)
         assert r.returncode == 0, f"{out}: {r.stderr}"
         assert not (tmp_path / out.replace("run.", "run.incomplete.")).exists()
-    csv = pd.read_csv(tmp_path / "run.csv", float_precision="round_trip")
+    csv_names = pd.read_csv(tmp_path / "run.csv", nrows=0).columns
+    csv = np.loadtxt(tmp_path / "run.csv", delimiter=",", skiprows=1)  # correctly rounded parsing
     pq = pd.read_parquet(tmp_path / "run.parquet")
-    assert list(pq.columns) == list(csv.columns)
+    assert list(pq.columns) == list(csv_names)
     assert list(pq.columns[:1]) == ["time"] and len(pq.columns) > 20
-    assert len(pq) == len(csv) == 2001
+    assert pq.shape == csv.shape == (2001, len(csv_names))
     assert all(pq.dtypes == np.float64)
-    assert np.array_equal(bits(pq), bits(csv))
+    assert np.array_equal(bits(pq), csv.view(np.uint64))
     # The noise is on: the measured angle is not the true one.
     assert not np.array_equal(pq["plant.theta_meas"], pq["plant.theta"])
 
