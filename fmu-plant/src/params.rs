@@ -79,6 +79,9 @@ pub struct PlantParams {
     pub solver_max_step: f64,
     /// Most internal step attempts per communication step `solver_max_substeps`.
     pub solver_max_substeps: i32,
+    /// The internal solver's method `solver`, by its order: 5 = Dormand–Prince 5(4),
+    /// 8 = Dormand–Prince 8(5,3) ([`crate::solver::Method`]).
+    pub solver: i32,
     /// The controller's nominal model, for the ζ4 output (`J_nom`, `D_R_nom`, `D_p_nom`,
     /// `beta_e_nom`, `V01_nom`, `V02_nom`).
     pub nominal: NominalModel,
@@ -132,6 +135,7 @@ impl PlantParams {
         solver_abs_tol_p: DEFAULT_ABS_TOL_P,
         solver_max_step: DEFAULT_MAX_STEP,
         solver_max_substeps: DEFAULT_MAX_SUBSTEPS,
+        solver: DEFAULT_SOLVER,
         nominal: NominalModel::DEFAULT,
     };
 }
@@ -150,6 +154,8 @@ pub const DEFAULT_MAX_STEP: f64 = 5e-3;
 /// transducer this model stands for, and shorter periods would make a step a sampling loop.
 pub const MIN_SENSOR_PERIOD: f64 = 1e-6;
 pub const DEFAULT_MAX_SUBSTEPS: i32 = 100_000;
+/// The default method (`solver`): Dormand–Prince 5(4).
+pub const DEFAULT_SOLVER: i32 = 5;
 
 pub(crate) use model_description::checks::fmt_value;
 
@@ -271,6 +277,13 @@ impl PlantParams {
         c.positive("solver_abs_tol_p", self.solver_abs_tol_p);
         c.positive("solver_max_step", self.solver_max_step);
         c.int_at_least("solver_max_substeps", self.solver_max_substeps, 1);
+        if c.0.is_ok() && crate::solver::Method::from_order(self.solver).is_none() {
+            c.0 = Err(model_description::value_error(
+                "solver",
+                &self.solver,
+                "must be 5 (Dormand-Prince 5(4)) or 8 (Dormand-Prince 8(5,3))",
+            ));
+        }
         let n = &self.nominal;
         for (name, value) in n.named_values() {
             c.positive(name, value);
@@ -381,6 +394,10 @@ mod tests {
         rejects(
             |p| p.solver_max_substeps = 0,
             "solver_max_substeps = 0: must be >= 1",
+        );
+        rejects(
+            |p| p.solver = 6,
+            "solver = 6: must be 5 (Dormand-Prince 5(4)) or 8",
         );
         rejects(|p| p.nominal.j = 0.0, "J_nom = 0: must be > 0");
         rejects(|p| p.nominal.d_r = -1.0, "D_R_nom = -1: must be > 0");

@@ -7,7 +7,7 @@ use crate::hydraulics::{Flows, volumes};
 use crate::mechanics::{Contact, load_torque};
 use crate::params::PlantParams;
 use crate::sensors::{self, Measurements, Sensors};
-use crate::solver::{Dopri5, StepStats, Tolerances};
+use crate::solver::{Integrator, StepStats, Tolerances};
 
 /// Every output of the plant FMU (SPEC §4), with the same names.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -50,7 +50,7 @@ pub struct Plant {
     /// Commanded pump speed as set (saturation happens in [`Inputs::new`]).
     pump_speed_cmd: f64,
     payload_force: f64,
-    solver: Dopri5,
+    solver: Integrator,
     sensors: Sensors,
     measured: Measurements,
     /// The sensors' clock: sample `k` is taken at `sample_origin + k·sensor_period`;
@@ -83,7 +83,7 @@ impl Plant {
             time: 0.0,
             pump_speed_cmd: 0.0,
             payload_force,
-            solver: Dopri5::new(),
+            solver: Integrator::new(),
             sensors,
             measured,
             sample_origin: 0.0,

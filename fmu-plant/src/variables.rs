@@ -310,7 +310,7 @@ fmi_model::variables! {
         .start(D.solver_rel_tol)
         .unit("1")
         .min(0.0)
-        .describe("Relative tolerance of the internal adaptive Dormand-Prince 5(4) solver");
+        .describe("Relative tolerance of the internal adaptive solver");
     real SOLVER_ABS_TOL_THETA = 131, "solver_abs_tol_theta", set(params.solver_abs_tol_theta), |v| v
         .parameter()
         .start(D.solver_abs_tol_theta)
@@ -340,6 +340,11 @@ fmi_model::variables! {
         .start_int(D.solver_max_substeps)
         .range_int(1, i32::MAX)
         .describe("Most internal step attempts per communication step; beyond it fmi2DoStep returns fmi2Discard");
+    integer SOLVER = 136, "solver", set(params.solver), |v| v
+        .parameter()
+        .start_int(D.solver)
+        .range_int(5, 8)
+        .describe("Method of the internal solver, by its order: 5 = Dormand-Prince 5(4), 8 = Dormand-Prince 8(5,3) (other values are rejected)");
     real J_NOM = 140, "J_nom", set(params.nominal.j), |v| v
         .parameter()
         .start(D.nominal.j)

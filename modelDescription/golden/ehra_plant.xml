@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="EHRA plant" guid="{67fdc2ac-f6a7-12ce-3efc-c7769197a8d2}" description="Electro-hydraulic rotary actuator (pump-controlled vane actuator with check and relief valves, leakage, friction, gravity payload, end stops, encoder and pressure sensors) with its own adaptive solver" author="EHRA FMU toolkit developers" version="0.1.0" generationTool="ehra-plant-model 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="2">
+<fmiModelDescription fmiVersion="2.0" modelName="EHRA plant" guid="{832eda2c-a398-1a86-8ecb-1d641d9921f4}" description="Electro-hydraulic rotary actuator (pump-controlled vane actuator with check and relief valves, leakage, friction, gravity payload, end stops, encoder and pressure sensors) with its own adaptive solver" author="EHRA FMU toolkit developers" version="0.1.0" generationTool="ehra-plant-model 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="2">
   <ModelExchange modelIdentifier="ehra_plant" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="ehra_plant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -249,7 +249,7 @@
       <Real unit="Pa" displayUnit="bar" min="0" start="2000"/>
     </ScalarVariable>
     <!-- Index 44 -->
-    <ScalarVariable name="solver_rel_tol" valueReference="130" description="Relative tolerance of the internal adaptive Dormand-Prince 5(4) solver" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver_rel_tol" valueReference="130" description="Relative tolerance of the internal adaptive solver" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" start="1e-9"/>
     </ScalarVariable>
     <!-- Index 45 -->
@@ -273,42 +273,46 @@
       <Integer min="1" max="2147483647" start="100000"/>
     </ScalarVariable>
     <!-- Index 50 -->
+    <ScalarVariable name="solver" valueReference="136" description="Method of the internal solver, by its order: 5 = Dormand-Prince 5(4), 8 = Dormand-Prince 8(5,3) (other values are rejected)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="5" max="8" start="5"/>
+    </ScalarVariable>
+    <!-- Index 51 -->
     <ScalarVariable name="J_nom" valueReference="140" description="Nominal inertia of the controller&apos;s model, used for the zeta4 output" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="0" start="1"/>
     </ScalarVariable>
-    <!-- Index 51 -->
+    <!-- Index 52 -->
     <ScalarVariable name="D_R_nom" valueReference="141" description="Nominal actuator displacement, used for the zeta4 output" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3/rad" displayUnit="cm3/rev" min="0" start="4.3831271327507975e-6"/>
     </ScalarVariable>
-    <!-- Index 52 -->
+    <!-- Index 53 -->
     <ScalarVariable name="D_p_nom" valueReference="142" description="Nominal pump displacement, used for the zeta4 output" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3/rad" displayUnit="cm3/rev" min="0" start="1.543802947991385e-7"/>
     </ScalarVariable>
-    <!-- Index 53 -->
+    <!-- Index 54 -->
     <ScalarVariable name="beta_e_nom" valueReference="143" description="Nominal bulk modulus, used for the zeta4 output" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" min="0" start="1.5e9"/>
     </ScalarVariable>
-    <!-- Index 54 -->
+    <!-- Index 55 -->
     <ScalarVariable name="V01_nom" valueReference="144" description="Nominal chamber 1 volume at theta = 0, used for the zeta4 output" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" displayUnit="cm3" min="0" start="4e-5"/>
     </ScalarVariable>
-    <!-- Index 55 -->
+    <!-- Index 56 -->
     <ScalarVariable name="V02_nom" valueReference="145" description="Nominal chamber 2 volume at theta = 0, used for the zeta4 output" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" displayUnit="cm3" min="0" start="4e-5"/>
     </ScalarVariable>
-    <!-- Index 56 -->
+    <!-- Index 57 -->
     <ScalarVariable name="der(theta)" valueReference="30" description="State derivative d(theta)/dt = omega (Model Exchange)" causality="local" variability="continuous" initial="calculated">
       <Real unit="rad/s" derivative="6"/>
     </ScalarVariable>
-    <!-- Index 57 -->
+    <!-- Index 58 -->
     <ScalarVariable name="der(omega)" valueReference="31" description="State derivative d(omega)/dt: net torque over inertia, the end stops&apos; regime held between events (Model Exchange)" causality="local" variability="continuous" initial="calculated">
       <Real unit="rad/s2" derivative="7"/>
     </ScalarVariable>
-    <!-- Index 58 -->
+    <!-- Index 59 -->
     <ScalarVariable name="der(p1)" valueReference="32" description="State derivative d(p1)/dt: bulk modulus law of chamber 1 (Model Exchange)" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="8"/>
     </ScalarVariable>
-    <!-- Index 59 -->
+    <!-- Index 60 -->
     <ScalarVariable name="der(p2)" valueReference="33" description="State derivative d(p2)/dt: bulk modulus law of chamber 2 (Model Exchange)" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="9"/>
     </ScalarVariable>
@@ -330,10 +334,10 @@
       <Unknown index="15" dependencies="9"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="56" dependencies="7"/>
-      <Unknown index="57" dependencies="2 6 7 8 9"/>
-      <Unknown index="58" dependencies="1 6 7 8 9"/>
+      <Unknown index="57" dependencies="7"/>
+      <Unknown index="58" dependencies="2 6 7 8 9"/>
       <Unknown index="59" dependencies="1 6 7 8 9"/>
+      <Unknown index="60" dependencies="1 6 7 8 9"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="3"/>
@@ -349,10 +353,10 @@
       <Unknown index="13"/>
       <Unknown index="14"/>
       <Unknown index="15"/>
-      <Unknown index="56"/>
       <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
+      <Unknown index="60"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
