@@ -8,6 +8,10 @@
 //! is the mean over the whole 20 s trajectory. Besides criterion's estimates it prints the mean
 //! RHS evaluations per step.
 //!
+//! Also, in the same run, Dormand–Prince 8(5,3) (`solver = 8`) at the shipped tolerance and at
+//! rel 1e-10 (where the work–precision study finds it about as accurate as the shipped
+//! Dormand–Prince 5(4) at 1e-9): the CPU per closed-loop plant step.
+//!
 //! Run: `cargo bench -p integration-tests --bench plant_tolerance` (no FMU needed).
 
 use std::hint::black_box;
@@ -16,7 +20,7 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use ehra_controller_model::ControllerKind;
 use ehra_plant_model::{Plant, PlantParams};
 use integration_tests::scenario_loop::ScenarioModels;
-use integration_tests::work_precision::{replay, with_rel_tol};
+use integration_tests::work_precision::{replay, with_rel_tol, with_solver};
 
 /// The relative tolerance of the defaults before the study (absolute ones scaled alike).
 const PREVIOUS_REL_TOL: f64 = 1e-8;
@@ -47,8 +51,14 @@ fn bench(c: &mut Criterion) {
         let sc = ScenarioModels::load(scenario).unwrap();
         let base = sc.plant_params().clone();
         let rec = sc.record_inputs(kind, &base).unwrap();
-        for (label, rel) in [("previous_1e-8", PREVIOUS_REL_TOL), ("shipped", shipped)] {
-            let params = with_rel_tol(&base, rel);
+        for (label, rel, solver) in [
+            ("previous_1e-8", PREVIOUS_REL_TOL, base.solver),
+            ("shipped", shipped, base.solver),
+            ("solver8", shipped, 8),
+            // the accuracy-matched candidate of the work–precision study
+            ("solver8_1e-10", 1e-10, 8),
+        ] {
+            let params = with_solver(&with_rel_tol(&base, rel), solver);
             let r = replay(&params, &rec).unwrap();
             println!(
                 "{scenario} {} {label} (rel {rel:e}): {:.1} RHS evaluations per step",

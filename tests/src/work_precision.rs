@@ -9,28 +9,51 @@
 //! and the pressures absolute below 100 bar (they stay below the 100 bar relief setting, so their
 //! tolerance is essentially `rel · 1e7 Pa`, the pressure's nominal scale).
 //!
-//! **Reference.** The same Dormand–Prince solver at `rel = 1e-13` (cheap: about ten times the
-//! work of 1e-8), checked on every run against an independent method, classical RK4 at fixed
-//! steps of h/`rk4_substeps` and h/(2·`rk4_substeps`): the pair's disagreement bounds RK4's own
-//! error, and the distance between Dormand–Prince at 1e-13 and the finer RK4 must stay well below
-//! the accuracy being judged ([`ReferenceCheck::bound`]).
+//! **Reference.** Independent of every candidate method and of the model's code: the SPEC's
+//! right-hand side written again ([`ehra_reference::spec_rhs`]) under classical fixed-step RK4 at
+//! h/`substeps` and h/(2·`substeps`) ([`independent_reference`]); the pair's disagreement bounds
+//! the reference's own error, and a replay's error bound is its distance to the finer RK4 plus
+//! that disagreement ([`Reference::error_bound`]).
+//!
+//! **Candidates.** The plant's `solver` parameter: 5 = Dormand–Prince 5(4), 8 = Dormand–Prince
+//! 8(5,3) ([`SOLVERS`], [`with_solver`]).
 
 use std::time::{Duration, Instant};
 
-use ehra_plant_model::dynamics::{Inputs, OMEGA, P1, P2, State, THETA, rhs};
+use ehra_plant_model::dynamics::{OMEGA, P1, P2, State, THETA};
 use ehra_plant_model::{Plant, PlantParams};
 
-use crate::rk4::rk4;
 use crate::scenario_loop::InputRecord;
+pub use ehra_reference::Reference;
+
+/// The candidate methods, by their `solver` value (order).
+pub const SOLVERS: [i32; 2] = [5, 8];
+
+/// `params` with the plant's `solver` set to `order`.
+pub fn with_solver(params: &PlantParams, order: i32) -> PlantParams {
+    PlantParams {
+        solver: order,
+        ..params.clone()
+    }
+}
+
+/// The independent reference of a recorded run: RK4 on the SPEC's right-hand side at
+/// `substeps` and `2·substeps` per communication step.
+pub fn independent_reference(params: &PlantParams, rec: &InputRecord, substeps: u32) -> Reference {
+    Reference::converged(
+        params,
+        rec.step,
+        &rec.pump_speed_cmd,
+        &rec.payload_force,
+        substeps,
+    )
+}
 
 /// Absolute tolerances per unit of relative tolerance: θ [rad], ω [rad/s], P [Pa].
 pub const ABS_PER_REL: [f64; 3] = [1e-2, 1.0, 1e7];
 
 /// The relative tolerances of the study.
 pub const REL_TOLS: [f64; 7] = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10];
-
-/// The reference's relative tolerance.
-pub const REFERENCE_REL_TOL: f64 = 1e-13;
 
 /// The accuracy the default must keep over every paper scenario (issue 15 item 7).
 pub const THETA_BOUND: f64 = 1e-7;
@@ -118,26 +141,6 @@ pub fn replay_timed(params: &PlantParams, rec: &InputRecord, repeat: u32) -> Res
     Ok(best)
 }
 
-/// Classical RK4 with `substeps` fixed steps per communication step over the same inputs.
-pub fn replay_rk4(params: &PlantParams, rec: &InputRecord, substeps: u32) -> Vec<State> {
-    let mut x = ehra_plant_model::dynamics::static_equilibrium(rec.payload_force[0], params);
-    rec.pump_speed_cmd
-        .iter()
-        .zip(&rec.payload_force)
-        .map(|(&u, &f)| {
-            let inputs = Inputs::new(u, f, params);
-            rk4(
-                |_t, y: &State| rhs(y, &inputs, params),
-                0.0,
-                &mut x,
-                rec.step,
-                substeps,
-            );
-            x
-        })
-        .collect()
-}
-
 /// Largest differences between two trajectories over every communication point.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Errors {
@@ -147,7 +150,21 @@ pub struct Errors {
     pub pressure: f64,
 }
 
+impl From<ehra_reference::Distance> for Errors {
+    fn from(d: ehra_reference::Distance) -> Self {
+        Errors {
+            theta: d.theta,
+            omega: d.omega,
+            pressure: d.pressure,
+        }
+    }
+}
+
 impl Errors {
+    /// The error bound of `states` against an independent reference (distance + its own error).
+    pub fn bound(states: &[State], reference: &Reference) -> Errors {
+        reference.error_bound(states).into()
+    }
     pub fn between(a: &[State], b: &[State]) -> Errors {
         assert_eq!(a.len(), b.len(), "trajectories of different lengths");
         let mut e = Errors::default();
@@ -171,37 +188,13 @@ impl Errors {
     }
 }
 
-/// The reference's check against RK4 for one run.
-#[derive(Debug, Clone, Copy)]
-pub struct ReferenceCheck {
-    /// Dormand–Prince at [`REFERENCE_REL_TOL`] against RK4 at h/(2·substeps).
-    pub against_rk4: Errors,
-    /// RK4 at h/substeps against RK4 at h/(2·substeps): about RK4's own error (fourth order:
-    /// the finer one's error is about a fifteenth of this).
-    pub rk4_self: Errors,
-}
-
-impl ReferenceCheck {
-    pub fn run(params: &PlantParams, rec: &InputRecord, reference: &[State], substeps: u32) -> Self {
-        let coarse = replay_rk4(params, rec, substeps);
-        let fine = replay_rk4(params, rec, 2 * substeps);
-        Self {
-            against_rk4: Errors::between(reference, &fine),
-            rk4_self: Errors::between(&coarse, &fine),
-        }
-    }
-    /// A bound on the reference's own error: its distance to the finer RK4 plus that RK4's error
-    /// (at most its disagreement with the coarser one).
-    pub fn bound(&self) -> Errors {
-        self.against_rk4.plus(self.rk4_self)
-    }
-}
-
 /// One row of the study: a run replayed at one tolerance.
 #[derive(Debug, Clone)]
 pub struct Row {
     pub scenario: String,
     pub controller: String,
+    /// The plant's `solver` (method order).
+    pub solver: i32,
     pub rel_tol: f64,
     pub rhs_per_step: f64,
     pub accepted_per_step: f64,
@@ -211,28 +204,38 @@ pub struct Row {
 }
 
 impl Row {
-    pub fn new(scenario: &str, controller: &str, rel_tol: f64, replay: &Replay, reference: &[State]) -> Row {
+    /// A replay's row; its errors are bounds against the independent reference.
+    pub fn new(
+        scenario: &str,
+        controller: &str,
+        solver: i32,
+        rel_tol: f64,
+        replay: &Replay,
+        reference: &Reference,
+    ) -> Row {
         Row {
             scenario: scenario.to_owned(),
             controller: controller.to_owned(),
+            solver,
             rel_tol,
             rhs_per_step: replay.per_step(replay.rhs_evaluations),
             accepted_per_step: replay.per_step(replay.accepted),
             rejected_per_step: replay.per_step(replay.rejected),
             ns_per_step: replay.ns_per_step(),
-            errors: Errors::between(&replay.states, reference),
+            errors: Errors::bound(&replay.states, reference),
         }
     }
 }
 
-pub const CSV_HEADER: &str = "scenario,controller,rel_tol,rhs_per_step,accepted_per_step,rejected_per_step,\
+pub const CSV_HEADER: &str = "scenario,controller,solver,rel_tol,rhs_per_step,accepted_per_step,rejected_per_step,\
                               ns_per_step,max_abs_theta_error_rad,max_abs_omega_error_rad_s,max_abs_pressure_error_pa";
 
 pub fn csv_line(r: &Row) -> String {
     format!(
-        "{},{},{:e},{:.3},{:.3},{:.3},{:.1},{:.3e},{:.3e},{:.3e}",
+        "{},{},{},{:e},{:.3},{:.3},{:.3},{:.1},{:.3e},{:.3e},{:.3e}",
         r.scenario,
         r.controller,
+        r.solver,
         r.rel_tol,
         r.rhs_per_step,
         r.accepted_per_step,
@@ -248,6 +251,7 @@ pub fn csv_line(r: &Row) -> String {
 /// worst errors (and which run they come from).
 #[derive(Debug, Clone)]
 pub struct Summary {
+    pub solver: i32,
     pub rel_tol: f64,
     pub runs: usize,
     pub rhs_per_step_mean: f64,
@@ -258,8 +262,11 @@ pub struct Summary {
 }
 
 impl Summary {
-    pub fn of(rows: &[Row], rel_tol: f64) -> Option<Summary> {
-        let sel: Vec<&Row> = rows.iter().filter(|r| r.rel_tol == rel_tol).collect();
+    pub fn of(rows: &[Row], solver: i32, rel_tol: f64) -> Option<Summary> {
+        let sel: Vec<&Row> = rows
+            .iter()
+            .filter(|r| r.rel_tol == rel_tol && r.solver == solver)
+            .collect();
         if sel.is_empty() {
             return None;
         }
@@ -273,6 +280,7 @@ impl Summary {
             (key(r), name(r))
         };
         Some(Summary {
+            solver,
             rel_tol,
             runs: sel.len(),
             rhs_per_step_mean: sel.iter().map(|r| r.rhs_per_step).sum::<f64>() / n,

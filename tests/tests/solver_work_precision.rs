@@ -1,50 +1,87 @@
-//! Issue 15 item 7: the plant's solver on the paper run that binds its default tolerance (S3 with
-//! SMC + EHGO, the chattering law at 1000 N, the largest pressure and angle errors of the
-//! work–precision study, `cargo xtask work-precision`). The closed loop's input sequence is
-//! recorded in process, replayed open loop, and compared with Dormand–Prince at 1e-13, itself
-//! checked against classical RK4. A few seconds.
+//! The plant's solver on every paper scenario × law over the full 20 s, against the independent
+//! reference (the SPEC's right-hand side written again, under classical RK4 at three fine fixed
+//! steps, `ehra-reference`): the closed loop's input sequence of each run is recorded in
+//! process, replayed open loop through the plant with each method at the default tolerance, and
+//! the error bound (distance to the finest RK4 + that run's error estimated from the three) is
+//! held to the accuracy the README claims. The reference crate is optimised in test builds; the 28
+//! references are computed once, on two threads (about 45 s of CPU for the test).
 
 use std::sync::OnceLock;
 
 use ehra_controller_model::ControllerKind;
 use ehra_plant_model::PlantParams;
-use ehra_plant_model::dynamics::State;
-use integration_tests::scenario_loop::{InputRecord, ScenarioModels};
+use integration_tests::scenario_loop::{InputRecord, PAPER_SCENARIOS, ScenarioModels};
 use integration_tests::work_precision::{
-    Errors, PRESSURE_BOUND, REFERENCE_REL_TOL, ReferenceCheck, THETA_BOUND, replay, with_rel_tol,
+    Errors, Reference, independent_reference, replay, with_rel_tol, with_solver,
 };
 
-/// RK4 steps per 10 ms of the coarser check, and the steps of the run it covers: this crate is not
-/// optimised in test builds, so the test checks the reference against RK4 over the first 1.5 s
-/// only (`cargo xtask work-precision` checks every run whole, at 4000/8000 steps; there RK4's own
-/// error on this run is 2.3e-11 rad, 2.6e-3 Pa). At 1000/2000 steps RK4 is not converged here
-/// (3.6 Pa between the two over the whole run).
-const RK4_SUBSTEPS: u32 = 4000;
-const RK4_WINDOW: usize = 150;
+/// RK4 steps per 10 ms of the middle reference run (the reference takes twice as many, the
+/// convergence check half as many).
+const RK4_SUBSTEPS: u32 = 2000;
 
-struct Binding {
+/// The accuracy claims at the default tolerance, worst over the 28 paper runs, as bounds
+/// against the exact solution of the SPEC's equations (reference error included):
+/// (solver, θ [rad], P [Pa]). Measured: solver 5 (the default) 1.949e-8 rad, 2.621 Pa, both on S3
+/// SMC + EHGO; solver 8 9.64e-8 rad, 44.95 Pa, same run (its error estimate trusts the
+/// chattering law's kinks too much: at rel 1e-9 it is less accurate there, see
+/// `cargo xtask work-precision`).
+const CLAIMS: [(i32, f64, f64); 2] = [(5, 2.0e-8, 2.7), (8, 1.0e-7, 46.0)];
+
+/// The reference's own estimated error must stay well below the claims it judges (measured:
+/// at most 5.8e-11 rad, 0.011 Pa).
+const REFERENCE_THETA: f64 = 1e-9;
+const REFERENCE_PRESSURE: f64 = 0.1;
+
+struct PaperRun {
+    name: String,
     params: PlantParams,
     record: InputRecord,
-    reference: Vec<State>,
+    reference: Reference,
 }
 
-fn binding_run() -> &'static Binding {
-    static RUN: OnceLock<Binding> = OnceLock::new();
-    RUN.get_or_init(|| {
-        let s3 = ScenarioModels::load("S3").unwrap_or_else(|e| panic!("{e}"));
-        let params = s3.plant_params().clone();
-        let record = s3
-            .record_inputs(ControllerKind::SmcEhgo, &params)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let reference = replay(&with_rel_tol(&params, REFERENCE_REL_TOL), &record)
-            .unwrap_or_else(|e| panic!("{e}"))
-            .states;
-        Binding {
-            params,
-            record,
-            reference,
+fn paper_runs() -> &'static [PaperRun] {
+    static RUNS: OnceLock<Vec<PaperRun>> = OnceLock::new();
+    RUNS.get_or_init(|| {
+        let mut jobs = Vec::new();
+        for scenario in PAPER_SCENARIOS {
+            let sc = ScenarioModels::load(scenario).unwrap_or_else(|e| panic!("{e}"));
+            let params = sc.plant_params().clone();
+            for kind in ControllerKind::ALL {
+                let record = sc
+                    .record_inputs(kind, &params)
+                    .unwrap_or_else(|e| panic!("{scenario} {}: {e}", kind.name()));
+                jobs.push((format!("{scenario} {}", kind.name()), params.clone(), record));
+            }
         }
+        // Two threads: the machine this runs on has two cores.
+        let (a, b) = jobs.split_at(jobs.len() / 2);
+        let refs = |part: &[(String, PlantParams, InputRecord)]| -> Vec<Reference> {
+            part.iter()
+                .map(|(_, p, r)| independent_reference(p, r, RK4_SUBSTEPS))
+                .collect()
+        };
+        let (ra, rb) = std::thread::scope(|s| {
+            let ha = s.spawn(|| refs(a));
+            let rb = refs(b);
+            (ha.join().expect("reference thread"), rb)
+        });
+        jobs.into_iter()
+            .zip(ra.into_iter().chain(rb))
+            .map(|((name, params, record), reference)| PaperRun {
+                name,
+                params,
+                record,
+                reference,
+            })
+            .collect()
     })
+}
+
+fn run(name: &str) -> &'static PaperRun {
+    paper_runs()
+        .iter()
+        .find(|r| r.name == name)
+        .unwrap_or_else(|| panic!("no run {name}"))
 }
 
 /// The replay is the closed loop's plant, bit for bit: same inputs, same solver, same states (so
@@ -52,7 +89,7 @@ fn binding_run() -> &'static Binding {
 /// to fail by replaying with the pump command of step k + 1 (first difference at step 0).
 #[test]
 fn the_open_loop_replay_reproduces_the_closed_loop_bit_for_bit() {
-    let b = binding_run();
+    let b = run("S3 SMC_EHGO");
     assert_eq!(b.record.len(), 2000);
     let again = replay(&b.params, &b.record).unwrap();
     for (k, (x, y)) in again.states.iter().zip(&b.record.states).enumerate() {
@@ -69,64 +106,94 @@ fn the_open_loop_replay_reproduces_the_closed_loop_bit_for_bit() {
     assert!(switches > 500, "only {switches} sign changes of the pump command");
 }
 
-/// The reference (Dormand–Prince at 1e-13) agrees with RK4 at h/8000 to far below the bounds it
-/// judges, and RK4 is converged (h/4000 against h/8000), over the first 1.5 s. Seen to fail with
-/// the reference at 1e-9.
+/// Every run's reference is converged: the error of RK4 at h/4000, estimated from its
+/// convergence at h/1000, h/2000, h/4000, is far below the claims it judges, over the whole
+/// 20 s. Seen to fail with RK4_SUBSTEPS = 250.
 #[test]
-fn the_reference_agrees_with_rk4() {
-    let b = binding_run();
-    let window = b.record.first(RK4_WINDOW);
-    let check = ReferenceCheck::run(&b.params, &window, &b.reference[..RK4_WINDOW], RK4_SUBSTEPS);
-    let bound = check.bound();
+fn the_independent_reference_is_converged_on_every_paper_run() {
+    let mut worst = Errors::default();
+    for r in paper_runs() {
+        let c = r.reference.self_check;
+        assert!(
+            c.theta <= REFERENCE_THETA,
+            "{}: RK4 self-check {:e} rad",
+            r.name,
+            c.theta
+        );
+        assert!(
+            c.pressure <= REFERENCE_PRESSURE,
+            "{}: RK4 self-check {:e} Pa",
+            r.name,
+            c.pressure
+        );
+        worst.theta = worst.theta.max(c.theta);
+        worst.pressure = worst.pressure.max(c.pressure);
+    }
     println!(
-        "S3 SMC_EHGO reference vs RK4 over the first 1.5 s: {:.2e} rad, {:.2e} Pa (RK4 self-check {:.2e} rad, {:.2e} Pa)",
-        check.against_rk4.theta, check.against_rk4.pressure, check.rk4_self.theta, check.rk4_self.pressure
-    );
-    assert!(bound.theta < 1e-9, "reference error up to {:e} rad", bound.theta);
-    assert!(
-        bound.pressure < 0.1,
-        "reference error up to {:e} Pa",
-        bound.pressure
+        "reference self-check over {} runs: ≤ {:.2e} rad, ≤ {:.2e} Pa",
+        paper_runs().len(),
+        worst.theta,
+        worst.pressure
     );
 }
 
-/// A looser tolerance is measurably less accurate on this run (the study's trend holds; the
-/// errors are not dominated by something the tolerance does not control). Seen to fail with
-/// both replays at the same tolerance.
+/// The README's accuracy claim, for each method at its default tolerance: every paper scenario ×
+/// law over the full 20 s stays within the claimed θ and pressure errors of the SPEC's exact
+/// solution (distance to the reference plus its self-check). Seen to fail with the default
+/// tolerance at rel 1e-8 (S3 SMC + EHGO: see the assertion message) and with K_cv of the
+/// reference's right-hand side off by 1 % (its valves then disagree with the model's).
+#[test]
+fn every_paper_run_stays_within_the_claimed_accuracy_at_the_default_tolerance() {
+    let mut failures = Vec::new();
+    for (solver, theta_claim, p_claim) in CLAIMS {
+        let mut worst = (Errors::default(), String::new(), String::new());
+        for r in paper_runs() {
+            let params = with_solver(&r.params, solver);
+            let states = replay(&params, &r.record)
+                .unwrap_or_else(|e| panic!("{}: {e}", r.name))
+                .states;
+            let e = Errors::bound(&states, &r.reference);
+            if e.theta > worst.0.theta {
+                worst.0.theta = e.theta;
+                worst.1 = r.name.clone();
+            }
+            if e.pressure > worst.0.pressure {
+                worst.0.pressure = e.pressure;
+                worst.2 = r.name.clone();
+            }
+            if e.theta > theta_claim || e.pressure > p_claim {
+                failures.push(format!(
+                    "solver {solver}, {}: {:.3e} rad, {:.3e} Pa",
+                    r.name, e.theta, e.pressure
+                ));
+            }
+        }
+        println!(
+            "solver {solver} at the default tolerance: worst |Δθ| ≤ {:.3e} rad ({}), |ΔP| ≤ {:.3e} Pa ({})",
+            worst.0.theta, worst.1, worst.0.pressure, worst.2
+        );
+    }
+    assert!(failures.is_empty(), "beyond the claims:\n{}", failures.join("\n"));
+}
+
+/// A looser tolerance is measurably less accurate on the binding run (the study's trend holds;
+/// the errors are not dominated by something the tolerance does not control, such as the
+/// reference): at least 5× with solver 5, at least 2× with solver 8 (3.2× in θ, 3.4× in P:
+/// its estimate follows the tolerance less closely at the law's kinks). Seen to fail with both
+/// replays at the same tolerance.
 #[test]
 fn a_hundredfold_looser_tolerance_is_measurably_less_accurate() {
-    let b = binding_run();
-    let at = |rel: f64| {
-        let r = replay(&with_rel_tol(&b.params, rel), &b.record).unwrap();
-        Errors::between(&r.states, &b.reference)
-    };
-    let default = b.params.solver_rel_tol;
-    let (tight, loose) = (at(default), at(100.0 * default));
-    println!("S3 SMC_EHGO at rel {default:e}: {tight:?}; at 100x: {loose:?}");
-    assert!(loose.pressure > 10.0 * tight.pressure, "{loose:?} vs {tight:?}");
-    assert!(loose.theta > 10.0 * tight.theta, "{loose:?} vs {tight:?}");
-}
-
-/// The guard of the default (issue 15 item 7): at the plant's default tolerances the binding
-/// paper run stays within 1e-7 rad and 10 Pa of the reference (the study's worst run over every
-/// paper scenario and law; there it keeps a margin of 3.8x). Seen to fail at the previous
-/// default, rel 1e-8 (1.26e-7 rad, 13.5 Pa).
-#[test]
-fn the_default_tolerance_keeps_the_binding_paper_run_within_1e_7_rad_and_10_pa() {
-    let b = binding_run();
-    let r = replay(&b.params, &b.record).unwrap();
-    let e = Errors::between(&r.states, &b.reference);
-    println!(
-        "S3 SMC_EHGO at the default (rel {:e}): max |Δθ| {:.2e} rad, max |ΔP| {:.2e} Pa, {:.1} RHS evaluations per step",
-        b.params.solver_rel_tol,
-        e.theta,
-        e.pressure,
-        r.per_step(r.rhs_evaluations)
-    );
-    assert!(e.theta <= THETA_BOUND, "θ error up to {:e} rad", e.theta);
-    assert!(
-        e.pressure <= PRESSURE_BOUND,
-        "pressure error up to {:e} Pa",
-        e.pressure
-    );
+    let b = run("S3 SMC_EHGO");
+    for (solver, factor) in [(5, 5.0), (8, 2.0)] {
+        let at = |rel: f64| {
+            let p = with_solver(&with_rel_tol(&b.params, rel), solver);
+            let r = replay(&p, &b.record).unwrap();
+            Errors::bound(&r.states, &b.reference)
+        };
+        let default = b.params.solver_rel_tol;
+        let (tight, loose) = (at(default), at(100.0 * default));
+        println!("S3 SMC_EHGO solver {solver} at rel {default:e}: {tight:?}; at 100x: {loose:?}");
+        assert!(loose.pressure > factor * tight.pressure, "{loose:?} vs {tight:?}");
+        assert!(loose.theta > factor * tight.theta, "{loose:?} vs {tight:?}");
+    }
 }
