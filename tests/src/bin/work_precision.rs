@@ -271,7 +271,7 @@ fn spectral_radii(run: &Run) -> Vec<f64> {
 fn svg_plot(rows: &[Row], solvers: &[i32]) -> String {
     let (w, h, m) = (720.0, 420.0, 70.0);
     let (x0, x1) = (1.0f64, 3.0f64); // log10 RHS/step: 10 … 1000
-    let (y0, y1) = (-12.0f64, 3.0f64); // log10 error
+    let (y0, y1) = (-12.0f64, 5.0f64); // log10 error
     let px = |x: f64| m + (x.log10() - x0) / (x1 - x0) * (w - 1.5 * m);
     let py = |y: f64| h - m - (y.max(1e-12).log10() - y0) / (y1 - y0) * (h - 1.5 * m);
     let mut s = format!(
