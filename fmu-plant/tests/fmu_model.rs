@@ -241,10 +241,21 @@ fn solver_failure_is_a_discard_naming_the_time() {
     assert_eq!(m.get_real(vr::THETA).unwrap(), 0.0);
 }
 
+/// With each method of the `solver` parameter (5 and 8); the two methods' runs differ, so the
+/// parameter reaches the solver.
 #[test]
 fn serialised_state_continues_bit_for_bit_noise_included() {
+    let mut per_method = Vec::new();
+    for solver in [5, 8] {
+        per_method.push(serialised_state_continues_with(solver));
+    }
+    assert_ne!(per_method[0], per_method[1]);
+}
+
+fn serialised_state_continues_with(solver: i32) -> Vec<u64> {
     let mut m = fresh();
     m.set_real(vr::SIGMA_THETA, 1e-3).unwrap();
+    m.set_integer(vr::SOLVER, solver).unwrap();
     m.exit_initialization(&mut Log::default()).unwrap();
     let run = |m: &mut PlantFmu, k0: u32, n: u32| -> Vec<[f64; 5]> {
         (k0..k0 + n)
@@ -270,6 +281,7 @@ fn serialised_state_continues_bit_for_bit_noise_included() {
     assert_eq!(bits(&original), bits(&from_clone));
     // The noise is really there (so the check covers the generator state).
     assert!(original.windows(2).any(|w| w[0][1] != w[1][1]));
+    original.iter().map(|x| x[3].to_bits()).collect()
 }
 
 /// The FMU caches its outputs between calls: every kind of change must show in the next read.
