@@ -7,6 +7,7 @@
 //!   with the harness on them (`target/fmu/` is left as `package` wrote it)
 //! - `sweep`: the same packaging, then run the shipped studies with `harness sweep`
 //! - `golden`: rewrite `modelDescription/golden/*.xml` from the variable tables
+//! - `glibc-audit`: every shipped Linux binary needs glibc <= 2.17 and system libraries only
 //! - `wine-check`: the win64 binaries' checks under Wine (the last step of `test`)
 //! - `work-precision`: the plant solver's work–precision study into `target/work-precision/`
 
@@ -14,10 +15,12 @@ mod cross;
 mod docs;
 mod fmi3;
 mod fmus;
+mod glibc_audit;
 mod golden;
 mod package;
 mod paths;
 mod platform;
+mod reproducibility;
 mod run;
 mod sweep;
 mod test_suite;
@@ -63,6 +66,14 @@ enum Command {
     /// Check the packaged win64 binaries (exports, imports; S1 and hardening under Wine), the
     /// last step of `cargo xtask test`.
     WineCheck,
+    /// Check that every shipped Linux binary (the FMUs' `.so` files of both FMI versions and
+    /// both processors, the fault FMU's, the harness programs, the wheel's extension module)
+    /// needs glibc <= 2.17 and only system libraries; names each file, symbol and version that
+    /// does not (builds the fault FMU and the harness programs first).
+    GlibcAudit {
+        /// ELF files to audit instead of the shipped ones (e.g. an older build's).
+        files: Vec<std::path::PathBuf>,
+    },
     /// Check the packaged FMI 3.0 binaries of every platform (exports, imports, glibc versions;
     /// S1 and the plant's ME through the FMI 3.0 C host on x86_64-linux, under Wine and under
     /// qemu-aarch64, bit-identical to the FMI 2.0 host), a step of `cargo xtask test`.
@@ -104,8 +115,7 @@ fn main() -> anyhow::Result<()> {
             // them at the host-only .ssp.
             let ssp = package::package_host_only()?;
             // `harness paper` runs `harness-paper` from the folder of `harness`: build both.
-            run::cargo(&["build", "--release", "-p", "harness", "-p", "ehra-study"])?;
-            let harness = paths::target_dir().join("release").join("harness");
+            let harness = package::build_harness_programs()?.join("harness");
             let mut args = vec!["paper".to_string()];
             args.extend(package::with_system(&ssp, &harness_args));
             let args: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -114,6 +124,7 @@ fn main() -> anyhow::Result<()> {
         Command::Golden => golden::write()?,
         Command::WineCheck => wine_check::run()?,
         Command::Fmi3Check => wine_check::run_fmi3()?,
+        Command::GlibcAudit { files } => glibc_audit::run(&files)?,
         Command::Sweep {
             studies,
             harness_args,

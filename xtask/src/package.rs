@@ -139,8 +139,9 @@ fn closed_loop_ssp(out_dir: &Path) -> anyhow::Result<PathBuf> {
     Ok(ssp)
 }
 
-/// Release-builds `packages` (cdylibs) for one platform: natively for the host, else by the
-/// cross build (win64 and aarch64-linux from x86_64 Linux only).
+/// Release-builds `packages` (cdylibs) for one platform: on x86_64 Linux with the platform's
+/// [`cross::CrossTarget`] (linux64, win64, aarch64-linux), elsewhere the host's own binary with
+/// the host's cargo.
 pub fn build(platform: Platform, packages: &[&str]) -> anyhow::Result<()> {
     // One cargo invocation per FMU: cargo unifies the features of everything one invocation
     // builds, and the controller's nalgebra turns on num-traits' `std`, with which the plant's
@@ -148,12 +149,8 @@ pub fn build(platform: Platform, packages: &[&str]) -> anyhow::Result<()> {
     // of libm's, and the binaries would no longer be bit-identical across platforms (the Wine
     // check's import test catches it). Each FMU gets exactly its own dependency graph.
     let host = platform::host()?;
-    if platform == host {
-        for p in packages {
-            cargo(&["build", "--release", "-p", p])?;
-        }
-        return Ok(());
-    }
+    // On x86_64 Linux every platform has its target (linux64 too: linked by zig against
+    // glibc 2.17); elsewhere the host's own cargo builds the host's binary.
     match (host, cross::of(platform)) {
         (Platform::X86_64Linux, Some(target)) => {
             for p in packages {
@@ -161,10 +158,31 @@ pub fn build(platform: Platform, packages: &[&str]) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        _ if platform == host => {
+            for p in packages {
+                cargo(&["build", "--release", "-p", p])?;
+            }
+            Ok(())
+        }
         _ => {
             bail!("cannot build the {platform} binary on this {host} host: package with `--platform {host}`")
         }
     }
+}
+
+/// The harness programs ([`crate::glibc_audit::HARNESS_PROGRAMS`]: `harness` and the study's
+/// `harness-paper`, `harness-sweep`, `harness-write-ssp`) in release; returns their folder. On
+/// x86_64 Linux they are linked by zig against glibc 2.17 ([`cross::LINUX64`]), as the FMUs are.
+pub fn build_harness_programs() -> anyhow::Result<PathBuf> {
+    let args = ["-p", "harness", "-p", "ehra-study", "--bins"];
+    if platform::host()? == Platform::X86_64Linux {
+        cross::LINUX64.build_args(&args)?;
+        return Ok(cross::LINUX64.output_program(""));
+    }
+    let mut all = vec!["build", "--release"];
+    all.extend(args);
+    cargo(&all)?;
+    Ok(target_dir().join("release"))
 }
 
 /// The built shared library of an FMU for one platform.
@@ -175,12 +193,11 @@ fn library_path(f: &Fmu, platform: Platform) -> anyhow::Result<PathBuf> {
 /// Where the build of `platform` leaves the library `identifier`: the host build's folder for
 /// the host, the cross build's for a cross target.
 pub fn cross_or_host_output(platform: Platform, identifier: &str) -> anyhow::Result<PathBuf> {
-    if platform == platform::host()? {
-        return Ok(platform.host_build_output(identifier));
-    }
-    match cross::of(platform) {
-        Some(target) => Ok(target.output(identifier)),
-        None => bail!("no cross build for {platform} on this host"),
+    let host = platform::host()?;
+    match (host, cross::of(platform)) {
+        (Platform::X86_64Linux, Some(target)) => Ok(target.output(identifier)),
+        _ if platform == host => Ok(platform.host_build_output(identifier)),
+        _ => bail!("no build for {platform} on this {host} host"),
     }
 }
 
@@ -240,32 +257,6 @@ pub fn fmu_entries(f: &Fmu, platforms: &[Platform]) -> anyhow::Result<Vec<Entry>
 
 fn write_fmu(f: &Fmu, platforms: &[Platform], out: &Path) -> anyhow::Result<()> {
     write_zip(&fmu_entries(f, platforms)?, out).with_context(|| format!("writing {}", out.display()))
-}
-
-/// Packages a second time into a scratch directory and compares the archives byte for byte
-/// with those in `fmu_dir()`: the packaging must be reproducible.
-pub fn check_reproducible(platforms: &[Platform]) -> anyhow::Result<()> {
-    let scratch = target_dir().join("fmu-reproducibility-check");
-    let _ = std::fs::remove_dir_all(&scratch);
-    let second = package(&scratch, platforms)?;
-    for path in second {
-        let name = path
-            .strip_prefix(&scratch)
-            .context("packaged outside the scratch folder")?;
-        let first = fmu_dir().join(name);
-        let a = std::fs::read(&first).with_context(|| format!("reading {}", first.display()))?;
-        let b = std::fs::read(&path)?;
-        if a != b {
-            bail!(
-                "packaging is not reproducible: {} and {} differ",
-                first.display(),
-                path.display()
-            );
-        }
-        println!("reproducible: {} ({} bytes)", first.display(), a.len());
-    }
-    std::fs::remove_dir_all(&scratch).ok();
-    Ok(())
 }
 
 #[cfg(test)]

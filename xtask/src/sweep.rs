@@ -14,7 +14,7 @@ pub fn sweep(studies: &[String], extra: &[String]) -> Result<()> {
     // The host's binary only (the sweep loads nothing else), beside target/fmu/, which keeps
     // the full archives; the study's scenario names target/fmu/: `--system` overrides it.
     let ssp = package::package_host_only()?;
-    run::cargo(&["build", "--release", "-p", "harness", "-p", "ehra-study"])?;
+    let programs = package::build_harness_programs()?;
     let files: Vec<PathBuf> = if studies.is_empty() {
         let mut f: Vec<PathBuf> = std::fs::read_dir(root.join("studies"))?
             .filter_map(|e| e.ok().map(|e| e.path()))
@@ -28,7 +28,7 @@ pub fn sweep(studies: &[String], extra: &[String]) -> Result<()> {
     if files.is_empty() {
         bail!("no study files in studies/");
     }
-    let harness = paths::target_dir().join("release").join("harness");
+    let harness = programs.join("harness");
     for f in files {
         let t = std::time::Instant::now();
         let mut args = vec!["sweep".to_string(), f.to_string_lossy().into_owned()];

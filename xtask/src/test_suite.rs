@@ -7,15 +7,19 @@
 //!    fmpy ships (`fmi-headers` finds them in `.venv/`)
 //! 3. `cargo clippy --workspace --all-targets -- -D warnings`
 //! 4. `cargo xtask package` (linux64 and the cross-built win64; the FMI 3.0 archives also carry
-//!    the cross-built aarch64-linux), then a second packaging compared byte for byte
-//!    (reproducibility)
-//! 5. `cargo test --workspace` (includes the golden-file test in xtask and the valgrind test)
-//! 6. the Python verification: `pytest tests/python` against the packaged FMUs (fmpy validate,
+//!    the cross-built aarch64-linux), then a second build and packaging from a copy of the
+//!    sources at another path into another target directory, compared byte for byte
+//!    ([`crate::reproducibility`])
+//! 5. `cargo xtask glibc-audit`: every shipped Linux binary (the FMUs' `.so` files, the fault
+//!    FMU's, the harness programs, the wheel's extension module) needs glibc <= 2.17 and only
+//!    system libraries ([`crate::glibc_audit`])
+//! 6. `cargo test --workspace` (includes the golden-file test in xtask and the valgrind test)
+//! 7. the Python verification: `pytest tests/python` against the packaged FMUs (fmpy validate,
 //!    XSD, simulate, closed loop against the harness), with the release `harness` binary as
 //!    `HARNESS_BIN`; fails if pytest skips any test (read from its JUnit XML report)
-//! 7. the win64 binaries: exports and imports, and under Wine the S1 closed loop bit-identical to
+//! 8. the win64 binaries: exports and imports, and under Wine the S1 closed loop bit-identical to
 //!    linux64 and the hardening cases ([`crate::wine_check`])
-//! 8. the FMI 3.0 binaries of all three platforms: exports, imports and glibc versions, and the
+//! 9. the FMI 3.0 binaries of all three platforms: exports, imports and glibc versions, and the
 //!    FMI 3.0 C host's S1 and plant ME traces natively, under Wine and under qemu-aarch64, equal
 //!    bit for bit to each other and to the FMI 2.0 host's ([`crate::wine_check::run_fmi3`])
 
@@ -25,7 +29,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 
-use crate::package::{check_reproducible, fmu_dir, package, package_test_fmus, test_fmu_dir};
+use crate::package::{fmu_dir, package, package_test_fmus, test_fmu_dir};
 use crate::paths::{repo_root, target_dir};
 use crate::platform;
 use crate::run::{cargo, cargo_program, run, status_of};
@@ -56,8 +60,12 @@ const STEPS: &[Step] = &[
         },
     },
     Step {
-        name: "reproducible packaging",
-        action: || check_reproducible(&platform::default_set()?),
+        name: "reproducible packaging: built again from a copy at another path, archives byte-identical",
+        action: crate::reproducibility::run,
+    },
+    Step {
+        name: "glibc audit: every shipped Linux binary needs glibc <= 2.17 and system libraries only",
+        action: || crate::glibc_audit::run(&[]),
     },
     Step {
         name: "Rust tests (cargo test --workspace)",
@@ -96,27 +104,15 @@ fn rust_tests() -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The release `harness` and `harness-sweep` binaries the Python tests run (`HARNESS_BIN`), built
+/// The release `harness` and `harness-sweep` binaries the Python tests run (`HARNESS_BIN`): the
+/// shipped ones ([`crate::package::build_harness_programs`], linked against glibc 2.17), built
 /// here so that no test calls `cargo run` (which can wait on cargo's build lock with its message
 /// swallowed by the test's captured output).
 fn release_harness() -> anyhow::Result<PathBuf> {
-    cargo(&[
-        "build",
-        "--release",
-        "--package",
-        "harness",
-        "--bin",
-        "harness",
-        "--package",
-        "ehra-study",
-        "--bin",
-        "harness-sweep",
-    ])?;
-    let bin = target_dir()
-        .join("release")
-        .join(format!("harness{}", std::env::consts::EXE_SUFFIX));
+    let bin =
+        crate::package::build_harness_programs()?.join(format!("harness{}", std::env::consts::EXE_SUFFIX));
     if !bin.is_file() {
-        bail!("`cargo build --release` did not produce {}", bin.display());
+        bail!("the release build did not produce {}", bin.display());
     }
     Ok(bin)
 }

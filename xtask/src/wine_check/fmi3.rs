@@ -375,10 +375,10 @@ fn qemu(exe: &Path, args: &[String]) -> anyhow::Result<Output> {
     ensure!(
         Path::new(AARCH64_SYSROOT).join("lib/libc.so.6").is_file(),
         "{AARCH64_SYSROOT}/lib/libc.so.6 is missing: run {}",
-        AARCH64_LINUX.setup_script
+        AARCH64_LINUX.setup_scripts[0]
     );
     let mut cmd = Command::new(QEMU);
     cmd.arg("-L").arg(AARCH64_SYSROOT).arg(exe).args(args);
     output_within(cmd, &format!("{QEMU} {}", exe.display()))
-        .with_context(|| format!("running {QEMU} (installed by {})", AARCH64_LINUX.setup_script))
+        .with_context(|| format!("running {QEMU} (installed by {})", AARCH64_LINUX.setup_scripts[0]))
 }
