@@ -55,9 +55,11 @@ if [ ! -f "$stamp" ] || ! cmp -s "$requirements" "$stamp"; then
 fi
 
 # The Python package (python/, maturin + PyO3): a wheel FILE built from this tree into
-# target/wheels/ (tagged manylinux: maturin checks the extension against the policy, as auditwheel
-# does, and refuses to build one that needs a newer glibc), then installed into the venv from that
-# file; tests/python/test_python_wheel.py installs the same file into a fresh venv. A stamp holding
+# target/wheels/, tagged manylinux_2_17 (manylinux2014, PEP 599: it installs on every glibc >= 2.17).
+# maturin links it with zig (`--zig`; zig and cargo-zigbuild from scripts/setup_zig.sh, found
+# through CARGO_ZIGBUILD_PYTHON_PATH) against zig's glibc 2.17 stubs, checks the extension against
+# the policy, as auditwheel does, and refuses to build one that needs a newer glibc; then the wheel
+# is installed into the venv from that file; tests/python/test_python_wheel.py installs the same file into a fresh venv. A stamp holding
 # a hash of every source the wheel is built from, and the wheel's path: the (minutes-long) release
 # build runs only when one of them changed or the file is gone. maturin comes pinned from the
 # requirements.
@@ -68,16 +70,18 @@ wheel_sources() {
         | LC_ALL=C sort | xargs sha256sum | sha256sum | cut -d' ' -f1)
 }
 wheel_dir="$repo_root/target/wheels"
-wheel_policy=manylinux_2_34
+wheel_policy=manylinux_2_17
 wheel_stamp="$venv/.ehra-harness-installed"
 wheel_record="$venv/.ehra-harness-wheel"
-wheel_hash="$(wheel_sources) $wheel_policy"
+wheel_hash="$(wheel_sources) $wheel_policy zig $(tr "\n" " " < "$repo_root/scripts/zig-requirements.txt")"
 if [ ! -f "$wheel_stamp" ] || [ "$(cat "$wheel_stamp")" != "$wheel_hash" ] \
     || [ ! -f "$wheel_record" ] || [ ! -f "$(cat "$wheel_record")" ]; then
     echo "setup_venv: building the ehra_harness wheel ($wheel_policy) into $wheel_dir and installing it"
     mkdir -p "$wheel_dir"
     rm -f "$wheel_dir"/ehra_harness-*.whl
-    PATH="$venv/bin:$PATH" "$venv/bin/maturin" build --release --quiet \
+    bash "$repo_root/scripts/setup_zig.sh"
+    PATH="$venv/bin:$PATH" CARGO_ZIGBUILD_PYTHON_PATH="$repo_root/.venv-zig/bin/python" \
+        "$venv/bin/maturin" build --release --quiet --zig \
         --manifest-path "$repo_root/python/Cargo.toml" --compatibility "$wheel_policy" --out "$wheel_dir"
     wheel="$(ls "$wheel_dir"/ehra_harness-*.whl)"
     "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$wheel"

@@ -1,6 +1,6 @@
 """The ehra_harness wheel as a user gets it: the wheel FILE that scripts/setup_venv.sh built
-(target/wheels/, recorded in .venv/.ehra-harness-wheel) is tagged manylinux, and auditwheel agrees
-that its extension keeps to a manylinux policy; installed from that file into a fresh venv (no
+(target/wheels/, recorded in .venv/.ehra-harness-wheel) is tagged manylinux_2_17 (manylinux2014: it
+installs on every glibc >= 2.17), and auditwheel agrees that its extension keeps to that policy; installed from that file into a fresh venv (no
 source tree on the path, its dependency numpy from the wheels folder, no network) it imports and
 simulates a short scenario, with the same numbers as the package under test."""
 
@@ -34,13 +34,15 @@ def the_wheel() -> pathlib.Path:
     return path
 
 
-def test_the_wheel_is_tagged_manylinux_and_auditwheel_agrees():
+def test_the_wheel_is_tagged_manylinux_2_17_and_auditwheel_agrees():
     wheel = the_wheel()
-    # name-version-python-abi-platform.whl: one abi3 wheel for CPython >= 3.11, a manylinux platform
+    # name-version-python-abi-platform.whl: one abi3 wheel for CPython >= 3.11, manylinux_2_17
+    # (maturin may add the legacy alias manylinux2014)
     m = re.fullmatch(r"ehra_harness-[^-]+-cp311-abi3-(.+)\.whl", wheel.name)
     assert m, wheel.name
     platforms = m.group(1).split(".")
-    assert all(re.fullmatch(r"manylinux_2_\d+_x86_64|manylinux2014_x86_64", p) for p in platforms), wheel.name
+    assert "manylinux_2_17_x86_64" in platforms, wheel.name
+    assert set(platforms) <= {"manylinux_2_17_x86_64", "manylinux2014_x86_64"}, wheel.name
     r = subprocess.run([sys.executable, "-m", "auditwheel", "show", str(wheel)], capture_output=True,
                        text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
@@ -48,7 +50,7 @@ def test_the_wheel_is_tagged_manylinux_and_auditwheel_agrees():
     # "... is consistent with the following platform tag: "manylinux_2_17_x86_64"."
     policy = re.search(r'consistent with the following platform tag: "(manylinux_2_\d+_x86_64)"', shown)
     assert policy, shown
-    assert policy.group(1) in platforms, f"auditwheel: {policy.group(1)}, the file: {wheel.name}"
+    assert policy.group(1) == "manylinux_2_17_x86_64", f"auditwheel: {policy.group(1)}, the file: {wheel.name}"
 
 
 def test_the_wheel_file_installs_into_a_clean_venv_and_simulates(tmp_path):
