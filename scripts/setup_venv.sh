@@ -14,6 +14,8 @@ requirements="$repo_root/tests/python/requirements.txt"
 
 # shellcheck source=apt_install.sh
 source "$repo_root/scripts/apt_install.sh"
+# shellcheck source=venv_install.sh
+source "$repo_root/scripts/venv_install.sh"
 
 if ! command -v xmllint >/dev/null 2>&1; then
     echo "setup_venv: installing xmllint (libxml2-utils)"
@@ -35,24 +37,7 @@ if ! command -v 7zz >/dev/null 2>&1; then
     apt_install 7zip
 fi
 
-if [ ! -x "$venv/bin/python" ]; then
-    echo "setup_venv: creating $venv"
-    if ! python3 -m venv "$venv"; then
-        # Debian's python3 ships venv/ensurepip separately.
-        rm -rf "$venv"
-        echo "setup_venv: installing python3-venv"
-        apt_install python3-venv
-        python3 -m venv "$venv"
-    fi
-fi
-
-# A stamp holding the requirements' content: pip runs only when they changed.
-stamp="$venv/.requirements-installed"
-if [ ! -f "$stamp" ] || ! cmp -s "$requirements" "$stamp"; then
-    echo "setup_venv: installing $(tr '\n' ' ' < "$requirements")"
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements"
-    cp "$requirements" "$stamp"
-fi
+venv_with_requirements setup_venv "$venv" "$requirements"
 
 # The Python package (python/, maturin + PyO3): a wheel FILE built from this tree into
 # target/wheels/, tagged manylinux_2_17 (manylinux2014, PEP 599: it installs on every glibc >= 2.17).

@@ -16,22 +16,9 @@ requirements="$repo_root/scripts/zig-requirements.txt"
 
 # shellcheck source=apt_install.sh
 source "$repo_root/scripts/apt_install.sh"
+# shellcheck source=venv_install.sh
+source "$repo_root/scripts/venv_install.sh"
 
-if [ ! -x "$venv/bin/python" ]; then
-    echo "setup_zig: creating $venv"
-    if ! python3 -m venv "$venv"; then
-        rm -rf "$venv"
-        echo "setup_zig: installing python3-venv"
-        apt_install python3-venv
-        python3 -m venv "$venv"
-    fi
-fi
-
-stamp="$venv/.requirements-installed"
-if [ ! -f "$stamp" ] || ! cmp -s "$requirements" "$stamp"; then
-    echo "setup_zig: installing $(tr '\n' ' ' < "$requirements")"
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements"
-    cp "$requirements" "$stamp"
-fi
+venv_with_requirements setup_zig "$venv" "$requirements"
 
 echo "setup_zig: zig $("$venv/bin/python" -m ziglang version), $("$venv/bin/cargo-zigbuild" --version) ready in $venv"

@@ -118,8 +118,10 @@ pub fn parse_dyn_syms(text: &str) -> Vec<(String, (u32, u32))> {
         let Some((name, version)) = fields[7].split_once('@') else {
             continue;
         };
-        if let Some(v) = glibc_version(version.trim_start_matches('@')) {
-            out.push((format!("{name}@GLIBC_{}.{}", v.0, v.1), v));
+        // As the file names it: `GLIBC_2.2.5`, not the (2, 2) it is compared as.
+        let version = version.trim_start_matches('@');
+        if let Some(v) = glibc_version(version) {
+            out.push((format!("{name}@{version}"), v));
         }
     }
     out.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));

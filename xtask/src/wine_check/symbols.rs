@@ -213,15 +213,8 @@ pub(super) struct ElfNeeds {
     pub(super) max_glibc_symbols: Vec<String>,
 }
 
-/// The `Shared library: [name]` entries of `readelf -d` output.
-pub(super) fn parse_needed(readelf_d: &str) -> Vec<String> {
-    readelf_d
-        .lines()
-        .filter(|l| l.contains("(NEEDED)"))
-        .filter_map(|l| l.split_once('[').and_then(|(_, r)| r.split_once(']')))
-        .map(|(name, _)| name.to_owned())
-        .collect()
-}
+/// The `Shared library: [name]` entries of `readelf -d` output (the glibc audit's parser).
+pub(super) use crate::glibc_audit::parse_needed;
 
 /// The highest `GLIBC_x.y` version of the undefined symbols of `objdump -T` output, with the
 /// symbols that need it.
