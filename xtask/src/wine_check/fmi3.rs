@@ -3,8 +3,9 @@
 //!
 //! - Symbol audit ([`super::symbols`]): every binary exports exactly the FMI 3.0 API (the 75
 //!   functions of `fmi3Functions.h`); each DLL imports only DLLs every Windows has; each `.so`
-//!   needs only libc, libm, libgcc_s and the dynamic loader (`DT_NEEDED`), and the newest glibc
-//!   symbol version each one binds to is printed; no binary imports a transcendental function of
+//!   needs only the system libraries of the glibc audit (`DT_NEEDED`: libc, libm, libgcc_s, the
+//!   dynamic loader, libpthread/libdl), and the newest glibc symbol version each one binds to is
+//!   printed (`cargo xtask glibc-audit` holds it to <= 2.17); no binary imports a transcendental function of
 //!   the platform's C library (the controller's exact `exp2`/`log2` of nalgebra's expm aside).
 //! - The FMI 3.0 C host (`tests/wine/fmi3_host.c`, [`super::hosts::build_fmi3_hosts`]) runs S1
 //!   (HOSMC + EHGO, the plan the FMI 2.0 check resolves from `scenarios/S1.toml` and the `.ssp`)

@@ -123,15 +123,10 @@ impl Api {
     }
 }
 
-/// The shared libraries an FMU `.so` may need (`DT_NEEDED`): the C runtime's, which every Linux
-/// with glibc has (`libgcc_s`: the unwinder a panic caught at the ABI needs).
-pub(super) const ALLOWED_NEEDED: &[&str] = &[
-    "libc.so.6",
-    "libm.so.6",
-    "libgcc_s.so.1",
-    "ld-linux-x86-64.so.2",
-    "ld-linux-aarch64.so.1",
-];
+/// The shared libraries an FMU `.so` may need (`DT_NEEDED`): the system libraries of the glibc
+/// audit (glibc's own, with the libpthread/libdl stubs a link against glibc 2.17 names, and
+/// libgcc_s).
+pub(super) use crate::glibc_audit::SYSTEM_LIBRARIES as ALLOWED_NEEDED;
 
 /// The functions a binary must export: the common and Co-Simulation ones, plus the Model
 /// Exchange ones when the FMU offers Model Exchange.
