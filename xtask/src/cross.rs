@@ -87,10 +87,12 @@ pub const WIN64: CrossTarget = CrossTarget {
     linker: Linker::Gcc("x86_64-w64-mingw32-gcc"),
     gcc: "x86_64-w64-mingw32-gcc",
     // No link time in the PE header, and the raw-dylib import libraries made without the path
-    // of rustc's temporary folder (scripts/dlltool-deterministic.sh; relative to the workspace
-    // root, where cargo runs rustc for the cdylibs, so that no checkout path enters the flags):
-    // the same sources give the same DLL bytes in any checkout and target directory.
-    rustflags: "-C link-arg=-Wl,--no-insert-timestamp -C dlltool=scripts/dlltool-deterministic.sh",
+    // of rustc's temporary folder (scripts/dlltool-deterministic.sh, named bare and found on
+    // the PATH, where the build puts scripts/: rustc runs in std's source folder for std and in
+    // the workspace root for ours, so a relative path fails, and an absolute one would put the
+    // checkout path into the flags): the same sources give the same DLL bytes in any checkout
+    // and target directory.
+    rustflags: "-C link-arg=-Wl,--no-insert-timestamp -C dlltool=dlltool-deterministic.sh",
     setup_scripts: &["scripts/setup_windows_toolchain.sh"],
 };
 
@@ -210,18 +212,20 @@ impl CrossTarget {
                     .env("RUSTC_BOOTSTRAP", "1");
             }
         }
+        // scripts/ holds the tools the rustflags name bare (dlltool-deterministic.sh).
+        let mut dirs = vec![repo_root().join("scripts")];
         match self.linker {
             Linker::Gcc(gcc) => {
                 cmd.env(format!("CARGO_TARGET_{env_triple}_LINKER"), gcc);
             }
             Linker::Zig(_) => {
                 // cargo-zigbuild runs zig as `python3 -m ziglang` from the PATH: the tool venv's.
-                let path = std::env::var_os("PATH").unwrap_or_default();
-                let mut dirs = vec![zig_bin_dir()];
-                dirs.extend(std::env::split_paths(&path));
-                cmd.env("PATH", std::env::join_paths(dirs).context("joining PATH")?);
+                dirs.push(zig_bin_dir());
             }
         }
+        let path = std::env::var_os("PATH").unwrap_or_default();
+        dirs.extend(std::env::split_paths(&path));
+        cmd.env("PATH", std::env::join_paths(dirs).context("joining PATH")?);
         let toolchain = match self.compiler {
             Compiler::Rustup => "rustup's toolchain",
             Compiler::DebianBuildStd => "Debian's toolchain",
