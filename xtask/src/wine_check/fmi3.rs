@@ -3,8 +3,9 @@
 //!
 //! - Symbol audit ([`super::symbols`]): every binary exports exactly the FMI 3.0 API (the 75
 //!   functions of `fmi3Functions.h`); each DLL imports only DLLs every Windows has; each `.so`
-//!   needs only libc, libm, libgcc_s and the dynamic loader (`DT_NEEDED`), and the newest glibc
-//!   symbol version each one binds to is printed; no binary imports a transcendental function of
+//!   needs only the system libraries of the glibc audit (`DT_NEEDED`: libc, libm, libgcc_s, the
+//!   dynamic loader, libpthread/libdl), and the newest glibc symbol version each one binds to is
+//!   printed (`cargo xtask glibc-audit` holds it to <= 2.17); no binary imports a transcendental function of
 //!   the platform's C library (the controller's exact `exp2`/`log2` of nalgebra's expm aside).
 //! - The FMI 3.0 C host (`tests/wine/fmi3_host.c`, [`super::hosts::build_fmi3_hosts`]) runs S1
 //!   (HOSMC + EHGO, the plan the FMI 2.0 check resolves from `scenarios/S1.toml` and the `.ssp`)
@@ -375,10 +376,10 @@ fn qemu(exe: &Path, args: &[String]) -> anyhow::Result<Output> {
     ensure!(
         Path::new(AARCH64_SYSROOT).join("lib/libc.so.6").is_file(),
         "{AARCH64_SYSROOT}/lib/libc.so.6 is missing: run {}",
-        AARCH64_LINUX.setup_script
+        AARCH64_LINUX.setup_scripts[0]
     );
     let mut cmd = Command::new(QEMU);
     cmd.arg("-L").arg(AARCH64_SYSROOT).arg(exe).args(args);
     output_within(cmd, &format!("{QEMU} {}", exe.display()))
-        .with_context(|| format!("running {QEMU} (installed by {})", AARCH64_LINUX.setup_script))
+        .with_context(|| format!("running {QEMU} (installed by {})", AARCH64_LINUX.setup_scripts[0]))
 }
