@@ -223,9 +223,10 @@ impl<M: Model> Instance<M> {
         values: &mut [T],
         get: impl Fn(&M, &[u32], &mut [T]) -> crate::model::ModelResult,
     ) -> fmi2Status {
-        let wanted = format!("{base:?}");
+        // A constant name: no allocation in a get/set call (tests/tests/no_alloc_in_step.rs).
+        let wanted = base.name();
         let core = &mut self.core;
-        if let Err(s) = core.check_get(function, allowed::GET, vrs, values.len(), base, &wanted, any_type) {
+        if let Err(s) = core.check_get(function, allowed::GET, vrs, values.len(), base, wanted, any_type) {
             return s;
         }
         core.call_get(function, vrs, values, get)
@@ -284,9 +285,10 @@ impl<M: Model> Instance<M> {
         values: &[T],
         set: impl Fn(&mut M, &[u32], &[T]) -> crate::model::ModelResult,
     ) -> fmi2Status {
-        let wanted = format!("{base:?}");
+        // A constant name: no allocation in a get/set call (tests/tests/no_alloc_in_step.rs).
+        let wanted = base.name();
         self.core
-            .set_with(function, mask, base, &wanted, any_type, vrs, values, set)
+            .set_with(function, mask, base, wanted, any_type, vrs, values, set)
     }
 
     // ---------------------------------------------------------------- stepping

@@ -80,6 +80,19 @@ pub enum BaseType {
     String,
 }
 
+impl BaseType {
+    /// The type's name as FMI 2.0 spells it (for messages): a constant, so that the hot get/set
+    /// paths of the adapters name it without allocating.
+    pub const fn name(self) -> &'static str {
+        match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+        }
+    }
+}
+
 /// The value type of a variable, for both versions: FMI 2.0's Real and Integer are FMI 3.0's
 /// Float64 and Int32 (the same C types), so that a connection or a setting checks the same way
 /// in either. FMI 2.0 Enumerations travel through the Integer API; an FMI 3.0 `<Enumeration>`
