@@ -22,9 +22,17 @@ fn main() {
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     let compiler = cc::Build::new().get_compiler();
     let headers = fmi_headers::include_dir_for_build_script();
+    let manifest =
+        PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let build = |m: &str, so: &str, defines: &[&str]| {
         let mut cmd: Command = compiler.to_command();
         cmd.args(["-shared", "-fPIC", "-O1", "-Wall", "-Wextra", "-Werror"])
+            // Byte-reproducible from any checkout and target directory (the suite builds the
+            // archives twice, at two paths): no debug info, and no absolute path of the sources
+            // or of the headers in what the compiler writes.
+            .arg("-g0")
+            .arg(format!("-ffile-prefix-map={}=.", manifest.display()))
+            .arg(format!("-ffile-prefix-map={}=fmi-headers", headers.display()))
             .arg("-I")
             .arg(&headers)
             .args(defines)
