@@ -150,9 +150,7 @@ fn model_exchange2(steps: u64, counter: &Counter) -> (u64, u64) {
     let h = 1e-5;
     let counted = counter.count(|| {
         for k in 0..steps {
-            let t = k as f64 * h;
-            let cmd = 100.0 * (t * 300.0).sin();
-            let load = if k % 2000 < 1000 { 50.0 } else { 1500.0 };
+            let (t, cmd, load) = me_inputs(k, h);
             let (mut enter_event, mut terminate) = (0, 0);
             // SAFETY: as above.
             unsafe {
@@ -249,9 +247,7 @@ fn model_exchange3(steps: u64, counter: &Counter) -> (u64, u64) {
     let h = 1e-5;
     let counted = counter.count(|| {
         for k in 0..steps {
-            let t = k as f64 * h;
-            let cmd = 100.0 * (t * 300.0).sin();
-            let load = if k % 2000 < 1000 { 50.0 } else { 1500.0 };
+            let (t, cmd, load) = me_inputs(k, h);
             let (mut enter_event, mut terminate) = (false, false);
             // SAFETY: as above.
             unsafe {
@@ -298,4 +294,12 @@ fn main() {
         _ => panic!("usage: alloc_host cs2|cs3 LAW STEPS | me2|me3 STEPS | control"),
     };
     println!("allocations: {n} (first: {first} bytes)");
+}
+
+/// The Model Exchange hosts' inputs at evaluation `k` (step `h`): the time, a pump command
+/// sweeping ±100 rad/s, and a payload stepping between 50 and 1500 N every 1000 evaluations.
+fn me_inputs(k: u64, h: f64) -> (f64, f64, f64) {
+    let t = k as f64 * h;
+    let load = if k % 2000 < 1000 { 50.0 } else { 1500.0 };
+    (t, 100.0 * (t * 300.0).sin(), load)
 }
